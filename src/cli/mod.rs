@@ -1,0 +1,200 @@
+//! The command line: argument definitions, loading of models and catalogues, and dispatch.
+//!
+//! Every command builds its whole output in memory and prints it only when nothing failed, so a
+//! bad input leaves stdout empty (exit 2) and a failure leaves it empty too (exit 1).
+
+pub mod catalog_cmd;
+pub mod frf_cmd;
+pub mod modes_cmd;
+pub mod output;
+
+use clap::{Args, Parser, Subcommand};
+use cushionopt::catalog::{Catalog, Cushion};
+use cushionopt::error::{Error, InputError, Location};
+use cushionopt::model::Model;
+use cushionopt::system::System;
+use output::Format;
+
+/// How a command failed: bad input (exit 2) or anything else (exit 1).
+#[derive(Debug)]
+pub enum CliError {
+    Input(String),
+    Failure(String),
+}
+
+impl From<Error> for CliError {
+    fn from(e: Error) -> Self {
+        match e {
+            Error::Input(i) => CliError::Input(i.to_string()),
+            other => CliError::Failure(other.to_string()),
+        }
+    }
+}
+
+impl From<InputError> for CliError {
+    fn from(e: InputError) -> Self {
+        CliError::Input(e.to_string())
+    }
+}
+
+#[derive(Parser, Debug)]
+#[command(
+    name = "cushionopt",
+    version,
+    about = "Choose and design wheelchair seat cushions from a biodynamic model of chair and occupant",
+    long_about = "Choose and design wheelchair seat cushions from a biodynamic model of chair and occupant.\n\n\
+The built-in model is the 9-DOF wheelchair-occupant model of Weerapong et al. (2021) with its seven\n\
+commercial cushions. Data goes to stdout, messages to stderr; exit 2 means bad input."
+)]
+pub struct Cli {
+    #[command(subcommand)]
+    pub command: Command,
+}
+
+#[derive(Subcommand, Debug)]
+pub enum Command {
+    /// Frequency response: transmissibility from ground motion, or receptance from a force.
+    Frf(frf_cmd::FrfArgs),
+    /// Undamped natural frequencies and shapes, and the damped poles.
+    Modes(modes_cmd::ModesArgs),
+    /// List the cushions of a catalogue.
+    Cushions(catalog_cmd::CushionsArgs),
+    /// List the built-in models, or print one (`models show ID`).
+    Models(catalog_cmd::ModelsArgs),
+    /// Compare the head transmissibility of every cushion of the catalogue (Figure 3 of the paper).
+    Compare(frf_cmd::CompareArgs),
+}
+
+/// The options of every command that involves a model.
+#[derive(Args, Debug, Clone)]
+pub struct ModelArgs {
+    /// Built-in model id or a model description file (TOML).
+    #[arg(long, default_value = "weerapong2021", value_name = "ID|FILE")]
+    pub model: String,
+    /// Cushion id from the catalogue [default: vector-vicair, or the catalogue's first cushion].
+    #[arg(long, value_name = "ID")]
+    pub cushion: Option<String>,
+    /// Cushion catalogue file, TOML or CSV by extension [default: the paper's seven cushions].
+    #[arg(long, value_name = "FILE")]
+    pub catalog: Option<String>,
+    /// What-if change for this run, repeatable: `front-tires.stiffness=30000`,
+    /// `cushion.damping=900`, `head.mass=6kg`.
+    #[arg(long = "set", value_name = "TARGET=VALUE")]
+    pub set: Vec<String>,
+}
+
+/// A model, its catalogue and the chosen cushion, with the what-ifs applied.
+pub struct Loaded {
+    pub model: Model,
+    pub catalog: Catalog,
+    pub cushion: Cushion,
+    pub system: System,
+}
+
+fn read_file(path: &str, what: &str, flag: &str) -> Result<String, CliError> {
+    std::fs::read_to_string(path).map_err(|e| {
+        CliError::Input(
+            InputError::new(format!("cannot read {what} `{path}`: {e}"))
+                .at(Location::new(flag))
+                .hint("check the path, or give the id of a built-in one")
+                .to_string(),
+        )
+    })
+}
+
+impl ModelArgs {
+    /// The model as described (built in or from a file), before cushion and what-ifs.
+    pub fn base_model(&self) -> Result<Model, CliError> {
+        if let Some(m) = Model::built_in(&self.model) {
+            return Ok(m);
+        }
+        if std::path::Path::new(&self.model).is_file() {
+            let text = read_file(&self.model, "model file", "--model")?;
+            return Ok(Model::from_toml_str(&text, &self.model)?);
+        }
+        let ids: Vec<&str> = cushionopt::model::BUILT_IN_MODELS
+            .iter()
+            .map(|(id, _)| *id)
+            .collect();
+        Err(InputError::new(format!(
+            "`{}` is neither a built-in model nor a file",
+            self.model
+        ))
+        .at(Location::new("--model"))
+        .hint(format!(
+            "give a model file path or a built-in id: {}",
+            ids.join(", ")
+        ))
+        .into())
+    }
+
+    pub fn catalog(&self) -> Result<Catalog, CliError> {
+        match &self.catalog {
+            None => Ok(Catalog::built_in()),
+            Some(path) => {
+                let text = read_file(path, "catalogue", "--catalog")?;
+                Ok(Catalog::from_str_by_extension(&text, path)?)
+            }
+        }
+    }
+
+    /// Applies the `--set` what-ifs in order to a model.
+    pub fn apply_sets(&self, mut model: Model) -> Result<Model, CliError> {
+        for s in &self.set {
+            model.set_parameter(s)?;
+        }
+        Ok(model)
+    }
+
+    pub fn load(&self) -> Result<Loaded, CliError> {
+        let base = self.base_model()?;
+        let catalog = self.catalog()?;
+        let cushion = match &self.cushion {
+            Some(id) => catalog
+                .get(id)
+                .cloned()
+                .ok_or_else(|| catalog.unknown(id, "--cushion"))?,
+            None => catalog
+                .get("vector-vicair")
+                .unwrap_or(&catalog.cushions[0])
+                .clone(),
+        };
+        let model = self
+            .apply_sets(base.with_cushion(cushion.stiffness_n_per_m, cushion.damping_n_s_per_m))?;
+        let system = System::assemble(&model);
+        Ok(Loaded {
+            model,
+            catalog,
+            cushion,
+            system,
+        })
+    }
+}
+
+/// The index of a DOF named on the command line.
+pub fn resolve_dof(model: &Model, id: &str, flag: &str) -> Result<usize, CliError> {
+    model.mass_index(id).ok_or_else(|| {
+        InputError::new(format!("`{id}` is not a mass of model {}", model.id))
+            .at(Location::new(flag))
+            .hint(format!("choose from: {}", model.dof_ids().join(", ")))
+            .into()
+    })
+}
+
+pub fn run(cli: Cli) -> Result<String, CliError> {
+    match cli.command {
+        Command::Frf(a) => frf_cmd::run(&a),
+        Command::Modes(a) => modes_cmd::run(&a),
+        Command::Cushions(a) => catalog_cmd::run_cushions(&a),
+        Command::Models(a) => catalog_cmd::run_models(&a),
+        Command::Compare(a) => frf_cmd::run_compare(&a),
+    }
+}
+
+/// The `--format` option shared by all commands.
+#[derive(Args, Debug, Clone)]
+pub struct FormatArgs {
+    /// Output format.
+    #[arg(long, value_enum, default_value_t = Format::Table)]
+    pub format: Format,
+}

@@ -1,0 +1,123 @@
+//! The assembled linear system M ÿ + C ẏ + K y = f, with f = c_g ẏ₀ + k_g y₀ for ground motion y₀.
+//!
+//! M, C and K are assembled link by link (each link adds its 2×2 element, or its diagonal term
+//! and ground-input term when one end is the ground), so they are symmetric by construction and
+//! never typed in. DOF i is mass i of the model, positive upwards.
+
+use crate::model::{End, Model};
+use nalgebra::{DMatrix, DVector};
+use num_complex::Complex64;
+
+/// Which end of the cushion link is which DOF (None for the ground).
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct CushionDofs {
+    pub lower: Option<usize>,
+    pub upper: Option<usize>,
+}
+
+#[derive(Debug, Clone)]
+pub struct System {
+    /// Diagonal of the (lumped) mass matrix, kg.
+    pub mass_kg: DVector<f64>,
+    /// Damping matrix, N·s/m.
+    pub damping: DMatrix<f64>,
+    /// Stiffness matrix, N/m.
+    pub stiffness: DMatrix<f64>,
+    /// Ground-input stiffness vector k_g (N/m): force on each DOF per metre of ground motion.
+    pub ground_stiffness: DVector<f64>,
+    /// Ground-input damping vector c_g (N·s/m).
+    pub ground_damping: DVector<f64>,
+    pub cushion: CushionDofs,
+}
+
+impl System {
+    pub fn assemble(model: &Model) -> System {
+        let n = model.masses.len();
+        let mut k = DMatrix::zeros(n, n);
+        let mut c = DMatrix::zeros(n, n);
+        let mut kg = DVector::zeros(n);
+        let mut cg = DVector::zeros(n);
+        for link in &model.links {
+            let (kl, cl) = (link.stiffness_n_per_m, link.damping_n_s_per_m);
+            match (link.from, link.to) {
+                (End::Mass(i), End::Mass(j)) => {
+                    for (m, v) in [(&mut k, kl), (&mut c, cl)] {
+                        m[(i, i)] += v;
+                        m[(j, j)] += v;
+                        m[(i, j)] -= v;
+                        m[(j, i)] -= v;
+                    }
+                }
+                (End::Ground, End::Mass(i)) | (End::Mass(i), End::Ground) => {
+                    k[(i, i)] += kl;
+                    c[(i, i)] += cl;
+                    kg[i] += kl;
+                    cg[i] += cl;
+                }
+                (End::Ground, End::Ground) => {
+                    unreachable!("validation rejects ground-ground links")
+                }
+            }
+        }
+        let dof = |e: End| match e {
+            End::Ground => None,
+            End::Mass(i) => Some(i),
+        };
+        let cushion = model.cushion();
+        System {
+            mass_kg: DVector::from_iterator(n, model.masses.iter().map(|m| m.mass_kg)),
+            damping: c,
+            stiffness: k,
+            ground_stiffness: kg,
+            ground_damping: cg,
+            cushion: CushionDofs {
+                lower: dof(cushion.from),
+                upper: dof(cushion.to),
+            },
+        }
+    }
+
+    /// Number of degrees of freedom.
+    pub fn dofs(&self) -> usize {
+        self.mass_kg.len()
+    }
+
+    pub fn mass_matrix(&self) -> DMatrix<f64> {
+        DMatrix::from_diagonal(&self.mass_kg)
+    }
+
+    /// The dynamic stiffness D(s) = s² M + s C + K.
+    pub fn dynamic_stiffness(&self, s: Complex64) -> DMatrix<Complex64> {
+        let n = self.dofs();
+        DMatrix::from_fn(n, n, |i, j| {
+            let m = if i == j { self.mass_kg[i] } else { 0.0 };
+            s * s * m + s * self.damping[(i, j)] + self.stiffness[(i, j)]
+        })
+    }
+
+    /// The force on each DOF per unit ground displacement, k_g + s c_g.
+    pub fn ground_force(&self, s: Complex64) -> DVector<Complex64> {
+        DVector::from_fn(self.dofs(), |i, _| {
+            s * self.ground_damping[i] + self.ground_stiffness[i]
+        })
+    }
+
+    /// The cushion's incidence vector e (upper end +1, lower end −1): its compression is −eᵀy.
+    pub fn cushion_incidence(&self) -> DVector<f64> {
+        let mut e = DVector::zeros(self.dofs());
+        if let Some(u) = self.cushion.upper {
+            e[u] += 1.0;
+        }
+        if let Some(l) = self.cushion.lower {
+            e[l] -= 1.0;
+        }
+        e
+    }
+
+    /// The static displacement under gravity (m, upward positive), K y = −M g 1.
+    pub fn static_deflection(&self) -> Option<DVector<f64>> {
+        let g = -crate::STANDARD_GRAVITY_M_S2;
+        let load = self.mass_kg.map(|m| m * g);
+        self.stiffness.clone().cholesky().map(|ch| ch.solve(&load))
+    }
+}

@@ -1,0 +1,376 @@
+//! Quantities with unit suffixes, as typed on the command line, parsed into SI `f64`.
+//!
+//! A quantity is a decimal number (Rust's float syntax: `5`, `0.005`, `2.5e-3`, `+1`, `-2`),
+//! optionally followed by a unit, with or without spaces between: `5mm`, `5 mm`, `0.005m`,
+//! `2.5in`. A bare number is taken in the SI unit of the quantity (conventions, "Numbers and
+//! units"). Unit names are matched case-insensitively (`5MM` is 5 mm); every kind has its own
+//! list, so `m` is a length and `min` a duration and neither is accepted for a speed.
+//!
+//! | kind | SI unit | accepted units |
+//! |---|---|---|
+//! | length | m | m, mm, cm, in (0.0254 m), ft (0.3048 m) |
+//! | duration | s | s, min, h |
+//! | speed | m/s | m/s, km/h, mph (1609.344 m per hour) |
+//! | mass | kg | kg, g, lb (0.45359237 kg) |
+//! | stiffness | N/m | N/m, kN/m, N/mm |
+//! | damping | N·s/m | N·s/m, N*s/m, Ns/m, N.s/m |
+//!
+//! Inch, foot, pound and mile are the exact international definitions (1959).
+//!
+//! The parsers check the syntax and that the value is finite (no `nan`, `inf`, no overflow such
+//! as `1e308kN/m`); signs and ranges are the caller's to check, because only the caller knows
+//! whether zero or a negative value makes sense (and can say so in its own words).
+
+use crate::error::InputError;
+
+/// The kind of quantity being parsed: decides the accepted units and the SI unit.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Hash)]
+pub enum QuantityKind {
+    Length,
+    Duration,
+    Speed,
+    Mass,
+    Stiffness,
+    Damping,
+}
+
+impl QuantityKind {
+    /// Every kind, in a fixed order.
+    pub const ALL: [QuantityKind; 6] = [
+        QuantityKind::Length,
+        QuantityKind::Duration,
+        QuantityKind::Speed,
+        QuantityKind::Mass,
+        QuantityKind::Stiffness,
+        QuantityKind::Damping,
+    ];
+
+    /// The kind's name in messages (`length`).
+    pub fn name(&self) -> &'static str {
+        match self {
+            QuantityKind::Length => "length",
+            QuantityKind::Duration => "duration",
+            QuantityKind::Speed => "speed",
+            QuantityKind::Mass => "mass",
+            QuantityKind::Stiffness => "stiffness",
+            QuantityKind::Damping => "damping coefficient",
+        }
+    }
+
+    /// The SI unit a bare number is taken in.
+    pub fn si_unit(&self) -> &'static str {
+        self.units()[0].0
+    }
+
+    /// The accepted units and their factors to SI (the first one is the SI unit).
+    pub fn units(&self) -> &'static [(&'static str, f64)] {
+        match self {
+            QuantityKind::Length => &[
+                ("m", 1.0),
+                ("mm", 1e-3),
+                ("cm", 1e-2),
+                ("in", 0.0254),
+                ("ft", 0.3048),
+            ],
+            QuantityKind::Duration => &[("s", 1.0), ("min", 60.0), ("h", 3600.0)],
+            QuantityKind::Speed => &[
+                ("m/s", 1.0),
+                ("km/h", 1000.0 / 3600.0),
+                ("mph", 1609.344 / 3600.0),
+            ],
+            QuantityKind::Mass => &[("kg", 1.0), ("g", 1e-3), ("lb", 0.453_592_37)],
+            QuantityKind::Stiffness => &[("N/m", 1.0), ("kN/m", 1e3), ("N/mm", 1e3)],
+            QuantityKind::Damping => &[
+                ("N·s/m", 1.0),
+                ("N*s/m", 1.0),
+                ("Ns/m", 1.0),
+                ("N.s/m", 1.0),
+            ],
+        }
+    }
+
+    /// An example for hints (`5mm`).
+    fn example(&self) -> &'static str {
+        match self {
+            QuantityKind::Length => "`5mm`, `0.005m` or `2.5in`",
+            QuantityKind::Duration => "`30s`, `10min` or `8h`",
+            QuantityKind::Speed => "`1m/s` or `3.6km/h`",
+            QuantityKind::Mass => "`60kg` or `132lb`",
+            QuantityKind::Stiffness => "`95040N/m` or `95kN/m`",
+            QuantityKind::Damping => "`840Ns/m` or `840N*s/m`",
+        }
+    }
+
+    fn unit_list(&self) -> String {
+        self.units()
+            .iter()
+            .map(|(u, _)| *u)
+            .collect::<Vec<_>>()
+            .join(", ")
+    }
+
+    fn hint(&self) -> String {
+        format!(
+            "write a number with one of the units {} (for example {}); a bare number is taken in {}",
+            self.unit_list(),
+            self.example(),
+            self.si_unit()
+        )
+    }
+}
+
+impl std::fmt::Display for QuantityKind {
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        f.write_str(self.name())
+    }
+}
+
+/// Parses `text` as a quantity of `kind` and returns it in SI (see the module documentation).
+///
+/// The error names the text and lists the accepted units; it carries no location, which the
+/// caller adds (`.at(Location::new("--amplitude"))`).
+pub fn parse_quantity(text: &str, kind: QuantityKind) -> Result<f64, InputError> {
+    let trimmed = text.trim();
+    if trimmed.is_empty() {
+        return Err(
+            InputError::new(format!("empty {}: a number is needed", kind.name())).hint(kind.hint()),
+        );
+    }
+    let Some((number_text, value, unit_text)) = split_number(trimmed) else {
+        return Err(InputError::new(format!(
+            "`{text}` is not a {}: it does not start with a number",
+            kind.name()
+        ))
+        .hint(kind.hint()));
+    };
+    if !value.is_finite() {
+        return Err(InputError::new(format!(
+            "`{text}` is not a finite {}: `{number_text}` is not a usable number",
+            kind.name()
+        ))
+        .hint(kind.hint()));
+    }
+    let unit = unit_text.trim();
+    let factor = if unit.is_empty() {
+        1.0
+    } else {
+        match kind
+            .units()
+            .iter()
+            .find(|(name, _)| name.eq_ignore_ascii_case(unit))
+        {
+            Some((_, factor)) => *factor,
+            None => {
+                let mut message = format!(
+                    "`{text}` is not a {}: unknown unit `{unit}` (accepted: {})",
+                    kind.name(),
+                    kind.unit_list()
+                );
+                if let Some(other) = other_kind_of(unit, kind) {
+                    message.push_str(&format!("; `{unit}` is a unit of {}", other.name()));
+                }
+                if unit.starts_with(',') {
+                    message.push_str("; use a decimal point, not a comma");
+                }
+                return Err(InputError::new(message).hint(kind.hint()));
+            }
+        }
+    };
+    let si = value * factor;
+    if !si.is_finite() {
+        return Err(InputError::new(format!(
+            "`{text}` is too large a {} to represent",
+            kind.name()
+        ))
+        .hint(kind.hint()));
+    }
+    Ok(si)
+}
+
+/// Splits `text` into the longest leading part that parses as a float, its value, and the rest.
+fn split_number(text: &str) -> Option<(&str, f64, &str)> {
+    let mut ends: Vec<usize> = text.char_indices().map(|(i, _)| i).skip(1).collect();
+    ends.push(text.len());
+    ends.into_iter().rev().find_map(|end| {
+        let head = &text[..end];
+        head.trim_end()
+            .parse::<f64>()
+            .ok()
+            .map(|v| (head.trim_end(), v, &text[end..]))
+    })
+}
+
+/// The first other kind whose units include `unit`, for a friendlier message.
+fn other_kind_of(unit: &str, kind: QuantityKind) -> Option<QuantityKind> {
+    QuantityKind::ALL.into_iter().find(|k| {
+        *k != kind
+            && k.units()
+                .iter()
+                .any(|(name, _)| name.eq_ignore_ascii_case(unit))
+    })
+}
+
+/// A length in m: `5mm`, `0.005m`, `0.5cm`, `2.5in`, `1ft`; a bare number is in m.
+pub fn parse_length(text: &str) -> Result<f64, InputError> {
+    parse_quantity(text, QuantityKind::Length)
+}
+
+/// A duration in s: `30s`, `10min`, `8h`; a bare number is in s.
+pub fn parse_duration(text: &str) -> Result<f64, InputError> {
+    parse_quantity(text, QuantityKind::Duration)
+}
+
+/// A speed in m/s: `1m/s`, `3.6km/h`, `2mph`; a bare number is in m/s.
+pub fn parse_speed(text: &str) -> Result<f64, InputError> {
+    parse_quantity(text, QuantityKind::Speed)
+}
+
+/// A mass in kg: `60kg`, `1500g`, `132lb`; a bare number is in kg.
+pub fn parse_mass(text: &str) -> Result<f64, InputError> {
+    parse_quantity(text, QuantityKind::Mass)
+}
+
+/// A stiffness in N/m: `95040N/m`, `95.04kN/m`, `95.04N/mm`; a bare number is in N/m.
+pub fn parse_stiffness(text: &str) -> Result<f64, InputError> {
+    parse_quantity(text, QuantityKind::Stiffness)
+}
+
+/// A viscous damping coefficient in N·s/m: `840Ns/m`, `840N*s/m`, `840N.s/m`, `840N·s/m`; a bare
+/// number is in N·s/m.
+pub fn parse_damping(text: &str) -> Result<f64, InputError> {
+    parse_quantity(text, QuantityKind::Damping)
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    /// Conversions are a single multiplication by a factor with at most ~1 ulp of error, so
+    /// results must agree to a few ulps with the hand-written SI value.
+    fn close(a: f64, b: f64) -> bool {
+        (a - b).abs() <= 4.0 * f64::EPSILON * b.abs().max(f64::MIN_POSITIVE)
+    }
+
+    #[track_caller]
+    fn ok(text: &str, kind: QuantityKind, expected_si: f64) {
+        let got = parse_quantity(text, kind).unwrap_or_else(|e| panic!("{text}: {e}"));
+        assert!(close(got, expected_si), "{text}: {got} vs {expected_si}");
+    }
+
+    #[test]
+    fn lengths() {
+        use QuantityKind::Length as L;
+        ok("5mm", L, 0.005);
+        ok("0.005m", L, 0.005);
+        ok("2.5in", L, 0.0635);
+        ok("1ft", L, 0.3048);
+        ok("12in", L, 0.3048);
+        ok("0.5cm", L, 0.005);
+        ok("5 mm", L, 0.005);
+        ok("  5mm  ", L, 0.005);
+        ok("5MM", L, 0.005);
+        ok("1e-3m", L, 0.001);
+        ok("2.5E1mm", L, 0.025);
+        ok("0.007", L, 0.007);
+        ok("-3mm", L, -0.003);
+        ok("0mm", L, 0.0);
+        ok(".5m", L, 0.5);
+    }
+
+    #[test]
+    fn durations_speeds_masses() {
+        ok("30s", QuantityKind::Duration, 30.0);
+        ok("10min", QuantityKind::Duration, 600.0);
+        ok("8h", QuantityKind::Duration, 28_800.0);
+        ok("45", QuantityKind::Duration, 45.0);
+        ok("1m/s", QuantityKind::Speed, 1.0);
+        ok("3.6km/h", QuantityKind::Speed, 1.0);
+        ok("36 km/h", QuantityKind::Speed, 10.0);
+        // 1 mph = 0.44704 m/s exactly.
+        ok("1mph", QuantityKind::Speed, 0.44704);
+        ok("1.2", QuantityKind::Speed, 1.2);
+        ok("60kg", QuantityKind::Mass, 60.0);
+        ok("1500g", QuantityKind::Mass, 1.5);
+        ok("1lb", QuantityKind::Mass, 0.453_592_37);
+        ok("100lb", QuantityKind::Mass, 45.359_237);
+    }
+
+    #[test]
+    fn stiffness_and_damping() {
+        ok("95040N/m", QuantityKind::Stiffness, 95_040.0);
+        ok("95.04kN/m", QuantityKind::Stiffness, 95_040.0);
+        ok("95.04N/mm", QuantityKind::Stiffness, 95_040.0);
+        ok("95040", QuantityKind::Stiffness, 95_040.0);
+        ok("95040 n/m", QuantityKind::Stiffness, 95_040.0);
+        for t in [
+            "840N*s/m",
+            "840Ns/m",
+            "840N.s/m",
+            "840N·s/m",
+            "840 Ns/m",
+            "840",
+        ] {
+            ok(t, QuantityKind::Damping, 840.0);
+        }
+        assert!(close(parse_stiffness("1kN/m").unwrap(), 1000.0));
+        assert!(close(parse_damping("1N.s/m").unwrap(), 1.0));
+        assert!(close(parse_length("1in").unwrap(), 0.0254));
+        assert!(close(parse_duration("1min").unwrap(), 60.0));
+        assert!(close(parse_speed("1km/h").unwrap(), 1.0 / 3.6));
+        assert!(close(parse_mass("1g").unwrap(), 0.001));
+    }
+
+    #[test]
+    fn unknown_units_are_named_with_the_accepted_list() {
+        let e = parse_length("5 furlongs").unwrap_err();
+        assert!(e.message.contains("`5 furlongs`"), "{}", e.message);
+        assert!(e.message.contains("`furlongs`"), "{}", e.message);
+        assert!(e.message.contains("m, mm, cm, in, ft"), "{}", e.message);
+        assert!(e.hint.as_deref().unwrap().contains("5mm"));
+        assert!(e.location.is_none());
+
+        // A unit of the wrong kind says which kind it belongs to.
+        let e = parse_speed("5m").unwrap_err();
+        assert!(e.message.contains("m/s, km/h, mph"), "{}", e.message);
+        assert!(e.message.contains("a unit of length"), "{}", e.message);
+        let e = parse_length("5min").unwrap_err();
+        assert!(e.message.contains("a unit of duration"), "{}", e.message);
+
+        let e = parse_length("1,5mm").unwrap_err();
+        assert!(e.message.contains("decimal point"), "{}", e.message);
+    }
+
+    #[test]
+    fn non_numbers_and_non_finite_values_are_rejected() {
+        for kind in QuantityKind::ALL {
+            for bad in [
+                "", "   ", "mm", "abc", "nan", "NaN", "inf", "-inf", "infinity", "1e400",
+            ] {
+                let e = parse_quantity(bad, kind).unwrap_err();
+                assert!(e.message.contains(kind.name()), "{bad}: {}", e.message);
+                assert!(e.hint.is_some());
+            }
+        }
+        // Finite number, overflowing conversion.
+        let e = parse_stiffness("1e308kN/m").unwrap_err();
+        assert!(e.message.contains("too large"), "{}", e.message);
+        // `nanmm` and `infm` parse a non-finite head; still rejected.
+        assert!(parse_length("nanmm").is_err());
+        assert!(parse_length("infm").is_err());
+        assert!(parse_length("5 mm mm").is_err());
+        assert!(parse_length("5..0mm").is_err());
+    }
+
+    #[test]
+    fn si_units_and_lists() {
+        assert_eq!(QuantityKind::Length.si_unit(), "m");
+        assert_eq!(QuantityKind::Speed.si_unit(), "m/s");
+        assert_eq!(QuantityKind::Damping.si_unit(), "N·s/m");
+        for kind in QuantityKind::ALL {
+            assert_eq!(kind.units()[0].1, 1.0, "{kind}: first unit must be SI");
+            for (unit, factor) in kind.units() {
+                assert!(*factor > 0.0 && factor.is_finite(), "{unit}");
+            }
+        }
+    }
+}
