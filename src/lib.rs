@@ -13,5 +13,6 @@ pub mod system;
 
 /// Standard acceleration of gravity, m/s² (ISO 80000-3).
 pub const STANDARD_GRAVITY_M_S2: f64 = 9.80665;
+pub mod quadrature;
 pub mod units;
 pub mod weighting;

@@ -125,7 +125,15 @@ fn refine_pole(
         if !(norm.is_finite() && norm > 0.0) {
             return None;
         }
-        phi = x / Complex64::new(norm, 0.0);
+        // Scale by the largest component so the shape of a real pole comes out real.
+        let pivot = x.iter().copied().fold(Complex64::default(), |a, z| {
+            if z.norm() > a.norm() {
+                z
+            } else {
+                a
+            }
+        });
+        phi = x / pivot;
         let q = quadratic(system, lambda);
         let dq = quadratic_derivative(system, lambda);
         let den = bilinear(&phi, &dq, &phi);
