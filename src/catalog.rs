@@ -35,6 +35,21 @@ pub struct Catalog {
     pub cushions: Vec<Cushion>,
 }
 
+/// The 1-based line where the CSV row starting at or after byte `offset` stands: the reader
+/// reports the position where it began skipping comment and blank lines.
+fn row_line(text: &str, offset: usize) -> usize {
+    let mut line = line_of(text, offset);
+    for l in text[offset.min(text.len())..].lines() {
+        let t = l.trim();
+        if t.is_empty() || t.starts_with('#') {
+            line += 1;
+        } else {
+            break;
+        }
+    }
+    line
+}
+
 /// Checks one cushion's values; `loc` says where it came from.
 fn check_values(c: &Cushion, loc: impl Fn(&str) -> Location) -> Result<()> {
     crate::model::check_id(&c.id).map_err(|m| InputError::new(m).at(loc("id")))?;
@@ -187,15 +202,18 @@ impl Catalog {
                     .line(field_line(i, field))
                     .field(format!("cushion[{i}].{field}"))
             };
-            let t = entry
-                .as_table()
-                .ok_or_else(|| InputError::new("a cushion entry must be a table").at(loc("id")))?;
+            let t = entry.as_table().ok_or_else(|| {
+                InputError::new("a cushion entry must be a table")
+                    .at(loc("id"))
+                    .hint("write each cushion as a [[cushion]] table")
+            })?;
             let text_field = |f: &str| -> Result<Option<String>> {
                 match t.get(f) {
                     None => Ok(None),
                     Some(toml::Value::String(s)) => Ok(Some(s.clone())),
                     Some(v) => Err(InputError::new(format!("`{f}` must be a string, got {v}"))
                         .at(loc(f))
+                        .hint(format!("quote it: {f} = \"…\""))
                         .into()),
                 }
             };
@@ -204,11 +222,14 @@ impl Catalog {
                     Some(toml::Value::Float(x)) => Ok(*x),
                     Some(toml::Value::Integer(x)) => Ok(*x as f64),
                     None => Err(InputError::new(format!("missing field `{f}`"))
-                        .at(loc("id"))
+                        .at(loc(f))
                         .hint(format!("every cushion needs {f}"))
                         .into()),
                     Some(v) => Err(InputError::new(format!("`{f}` must be a number, got {v}"))
                         .at(loc(f))
+                        .hint(format!(
+                            "{f} is a plain SI number without quotes, for example {f} = 95040"
+                        ))
                         .into()),
                 }
             };
@@ -283,7 +304,10 @@ impl Catalog {
                     .at(Location::new(source).line(line))
                     .hint("every row needs as many fields as the header")
             })?;
-            let line = record.position().map(|p| p.line() as usize).unwrap_or(0);
+            let line = record
+                .position()
+                .map(|p| row_line(text, p.byte() as usize))
+                .unwrap_or(0);
             let loc = |field: &str| Location::new(source).line(line).field(field);
             let get = |i: usize| record.get(i).unwrap_or("").to_string();
             let number = |i: usize, f: &str| -> Result<f64> {

@@ -13,6 +13,11 @@ pub mod system;
 
 /// Standard acceleration of gravity, m/s² (ISO 80000-3).
 pub const STANDARD_GRAVITY_M_S2: f64 = 9.80665;
+pub mod cushion_sweep;
+pub mod excitation;
+pub mod objective;
+pub mod pareto;
 pub mod quadrature;
+pub mod rank;
 pub mod units;
 pub mod weighting;

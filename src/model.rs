@@ -332,6 +332,7 @@ impl Model {
                         "ground_amplitude_m = {v}; it must be positive"
                     ))
                     .at(at(a.span(), "model.ground_amplitude_m"))
+                    .hint("give the ground input amplitude in metres, for example 0.005")
                     .into());
                 }
                 v
@@ -453,10 +454,13 @@ impl Model {
                         .hint(targets_hint())
                 })?;
                 let v = crate::units::parse_mass(value_text).map_err(|e| e.at(loc()))?;
-                if !(v > 0.0) {
+                if v.is_nan() || v <= 0.0 {
                     return Err(
                         InputError::new(format!("mass must be positive, got {v} kg"))
                             .at(loc())
+                            .hint(format!(
+                                "give a positive mass, for example --set {object}.mass=6kg"
+                            ))
                             .into(),
                     );
                 }
@@ -480,6 +484,9 @@ impl Model {
                         "{parameter} must be zero or positive, got {v}"
                     ))
                     .at(loc())
+                    .hint(format!(
+                        "give a value ≥ 0, for example --set {object}.{parameter}=900"
+                    ))
                     .into());
                 }
                 let l = &mut self.links[i];

@@ -183,21 +183,16 @@ pub fn gauss_legendre(order: usize) -> Result<(Vec<f64>, Vec<f64>)> {
     // Roots come in ± pairs; find the positive ones (and 0 for odd n) and mirror.
     for i in 0..n.div_ceil(2) {
         let mut x = (std::f64::consts::PI * (i as f64 + 0.75) / (n as f64 + 0.5)).cos();
-        let mut derivative = 0.0;
         for _ in 0..100 {
             let (p, dp) = legendre_with_derivative(n, x);
-            derivative = dp;
             let step = p / dp;
             x -= step;
             if step.abs() <= 1e-16 {
                 break;
             }
         }
-        // Re-evaluate the derivative at the converged root for the weight.
-        let (_, dp) = legendre_with_derivative(n, x);
-        if dp.is_finite() {
-            derivative = dp;
-        }
+        // The derivative at the converged root gives the weight.
+        let (_, derivative) = legendre_with_derivative(n, x);
         let w = 2.0 / ((1.0 - x * x) * derivative * derivative);
         nodes[i] = -x;
         weights[i] = w;

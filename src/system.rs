@@ -13,6 +13,9 @@ use num_complex::Complex64;
 pub struct CushionDofs {
     pub lower: Option<usize>,
     pub upper: Option<usize>,
+    /// The cushion's stiffness and damping in this system.
+    pub stiffness_n_per_m: f64,
+    pub damping_n_s_per_m: f64,
 }
 
 #[derive(Debug, Clone)]
@@ -73,8 +76,35 @@ impl System {
             cushion: CushionDofs {
                 lower: dof(cushion.from),
                 upper: dof(cushion.to),
+                stiffness_n_per_m: cushion.stiffness_n_per_m,
+                damping_n_s_per_m: cushion.damping_n_s_per_m,
             },
         }
+    }
+
+    /// The same system with another cushion: the cushion link's element changes, nothing else.
+    pub fn with_cushion(&self, stiffness_n_per_m: f64, damping_n_s_per_m: f64) -> System {
+        let mut out = self.clone();
+        let dk = stiffness_n_per_m - self.cushion.stiffness_n_per_m;
+        let dc = damping_n_s_per_m - self.cushion.damping_n_s_per_m;
+        let e = self.cushion_incidence();
+        for i in 0..self.dofs() {
+            for j in 0..self.dofs() {
+                out.stiffness[(i, j)] += dk * e[i] * e[j];
+                out.damping[(i, j)] += dc * e[i] * e[j];
+            }
+        }
+        if self.cushion.lower.is_none() {
+            let u = self
+                .cushion
+                .upper
+                .expect("a link has at least one mass end");
+            out.ground_stiffness[u] += dk;
+            out.ground_damping[u] += dc;
+        }
+        out.cushion.stiffness_n_per_m = stiffness_n_per_m;
+        out.cushion.damping_n_s_per_m = damping_n_s_per_m;
+        out
     }
 
     /// Number of degrees of freedom.

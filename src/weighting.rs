@@ -15,8 +15,8 @@
 //! and `W = K · Hh · Hl · Ht · Hs`. With this normalisation of `Hs` (unity above the step) the gain
 //! `K` is 1 for Wk and Wd, which reproduces ISO 2631-1 Table 3. For Wb the same normalisation needs
 //! `K = 1.024`: BS 6841 writes Wb with a step normalised to unity *below* it and a gain of 0.4, i.e.
-//! 0.4 below the step and 0.4·(f6/f5)² = 1.024 above it; ISO 2631-4 / ISO 8041 list the same
-//! `K = 1.024`. Without it Wb would read 2.4 % low everywhere.
+//! 0.4 below the step and 0.4·(f6/f5)² = 1.024 above it (ISO 8041's parameter table gives Wb the
+//! same `K = 1.024`, to our knowledge). Without it Wb would read 2.4 % low everywhere.
 //!
 //! | | f1 Hz | f2 Hz | f3 Hz | f4 Hz | Q4 | f5 Hz | Q5 | f6 Hz | Q6 | K |
 //! |---|---|---|---|---|---|---|---|---|---|---|

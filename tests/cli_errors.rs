@@ -325,6 +325,24 @@ fn a_mass_with_no_link_at_all_is_unanchored() {
 }
 
 #[test]
+
+fn non_positive_ground_amplitude_in_model_file() {
+    let text = edit(
+        TINY_MODEL,
+        "cushion_link = \"cushion\"",
+        "cushion_link = \"cushion\"\nground_amplitude_m = -0.005",
+    );
+    let f = TempFile::new("model-amplitude", "toml", &text);
+    assert_bad_input(
+        &["frf", "--model", f.path()],
+        &[
+            has("ground_amplitude_m"),
+            at(&f, line_of(&text, "ground_amplitude_m")),
+        ],
+    );
+}
+
+#[test]
 fn non_existent_model_file() {
     let path = std::env::temp_dir().join(format!(
         "cushionopt-cli-errors-{}-no-such-model.toml",
@@ -474,6 +492,46 @@ fn bad_catalogues() {
 }
 
 #[test]
+
+fn csv_line_numbers_count_comment_and_blank_lines() {
+    for (stem, text) in [
+        (
+            "comment",
+            "id,stiffness_n_per_m,damping_n_s_per_m\n# our stock\n# 2026\na,abc,1\n",
+        ),
+        (
+            "blank",
+            "id,stiffness_n_per_m,damping_n_s_per_m\n\n\na,abc,1\n",
+        ),
+        (
+            "middle",
+            "id,stiffness_n_per_m,damping_n_s_per_m\nz,1,1\n\n# c\na,abc,1\n",
+        ),
+    ] {
+        let f = TempFile::new(stem, "csv", text);
+        assert_bad_input(
+            &["cushions", "--catalog", f.path()],
+            &[has("abc"), at(&f, line_of(text, "a,abc,1"))],
+        );
+    }
+}
+
+#[test]
+
+fn toml_catalogue_non_numeric_value() {
+    let text = edit(
+        TOML_CATALOG,
+        "stiffness_n_per_m = 40000",
+        "stiffness_n_per_m = \"lots\"",
+    );
+    let f = TempFile::new("catalog-type", "toml", &text);
+    assert_bad_input(
+        &["cushions", "--catalog", f.path()],
+        &[has("stiffness_n_per_m"), at(&f, line_of(&text, "\"lots\""))],
+    );
+}
+
+#[test]
 fn non_existent_catalogue_file() {
     let path = std::env::temp_dir().join(format!(
         "cushionopt-cli-errors-{}-no-such-catalog.csv",
@@ -539,7 +597,7 @@ fn bad_flags() {
 }
 
 #[test]
-#[ignore = "bug: `--set cushion.damping=-5` exits 2 but prints no `hint:` (model.rs set_parameter, negative link value)"]
+
 fn negative_damping_by_set() {
     assert_bad_input(
         &["frf", "--set", "cushion.damping=-5"],
@@ -548,11 +606,21 @@ fn negative_damping_by_set() {
 }
 
 #[test]
-#[ignore = "bug: `--set head.mass=-1` exits 2 but prints no `hint:` (model.rs set_parameter, non-positive mass)"]
+
 fn negative_mass_by_set() {
     assert_bad_input(
         &["frf", "--set", "head.mass=-1"],
         &[has("--set"), has("head.mass")],
+    );
+}
+
+#[test]
+
+fn non_positive_amplitude() {
+    assert_bad_input(&["frf", "--amplitude", "0"], &[has("--amplitude")]);
+    assert_bad_input(
+        &["frf", "--amplitude=-1mm"],
+        &[has("--amplitude"), has("-1mm")],
     );
 }
 

@@ -2,6 +2,8 @@
 //! results, reciprocity, the static and high-frequency limits, and the modal fast path against
 //! the direct solve.
 
+#![allow(clippy::needless_range_loop)] // index loops mirror the formulas
+
 use cushionopt::frf::{self, Excitation, Method, Spacing};
 use cushionopt::modal::{self, ModalExpansion};
 use cushionopt::model::Model;

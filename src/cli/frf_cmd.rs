@@ -169,10 +169,11 @@ pub fn run(a: &FrfArgs) -> Result<String, CliError> {
         Some(t) => {
             let v = cushionopt::units::parse_length(t)
                 .map_err(|e| e.at(Location::new("--amplitude")))?;
-            if !(v > 0.0) {
+            if v.is_nan() || v <= 0.0 {
                 return Err(
                     InputError::new(format!("the amplitude must be positive, got {t}"))
                         .at(Location::new("--amplitude"))
+                        .hint("give a length with a unit, for example --amplitude 5mm")
                         .into(),
                 );
             }

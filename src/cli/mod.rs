@@ -6,7 +6,9 @@
 pub mod catalog_cmd;
 pub mod frf_cmd;
 pub mod modes_cmd;
+pub mod objective_args;
 pub mod output;
+pub mod rank_cmd;
 
 use clap::{Args, Parser, Subcommand};
 use cushionopt::catalog::{Catalog, Cushion};
@@ -61,6 +63,8 @@ pub enum Command {
     Cushions(catalog_cmd::CushionsArgs),
     /// List the built-in models, or print one (`models show ID`).
     Models(catalog_cmd::ModelsArgs),
+    /// Rank every cushion of a catalogue by one or more objectives (Pareto ranks for several).
+    Rank(rank_cmd::RankArgs),
     /// Compare the head transmissibility of every cushion of the catalogue (Figure 3 of the paper).
     Compare(frf_cmd::CompareArgs),
 }
@@ -188,6 +192,7 @@ pub fn run(cli: Cli) -> Result<String, CliError> {
         Command::Cushions(a) => catalog_cmd::run_cushions(&a),
         Command::Models(a) => catalog_cmd::run_models(&a),
         Command::Compare(a) => frf_cmd::run_compare(&a),
+        Command::Rank(a) => rank_cmd::run(&a),
     }
 }
 

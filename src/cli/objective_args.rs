@@ -1,0 +1,71 @@
+//! Options shared by the commands that evaluate objectives: which, over what band, on what road.
+
+use super::CliError;
+use clap::Args;
+use cushionopt::error::Location;
+use cushionopt::excitation::{check_speed_m_s, parse_surface};
+use cushionopt::model::Model;
+use cushionopt::objective::{objective_by_name, Evaluator, Objective, Setting};
+
+#[derive(Args, Debug, Clone)]
+pub struct ObjectiveArgs {
+    /// Objective to minimise, repeatable: head-peak, head-weighted, seat-weighted,
+    /// cushion-travel, static-sag, seat-seat.
+    #[arg(long = "objective", value_name = "NAME", default_values_t = ["head-peak".to_string()])]
+    pub objectives: Vec<String>,
+    /// Lowest frequency of the objectives' band, Hz.
+    #[arg(long, default_value_t = Setting::DEFAULT_BAND_HZ.0)]
+    pub fmin: f64,
+    /// Highest frequency of the objectives' band, Hz.
+    #[arg(long, default_value_t = Setting::DEFAULT_BAND_HZ.1)]
+    pub fmax: f64,
+    /// Ground roughness: `iso8608:A`…`iso8608:H`, or `psd:FILE` (columns
+    /// wavenumber_cycles_per_m,psd_m3).
+    #[arg(long, default_value = "iso8608:C", value_name = "SPEC")]
+    pub surface: String,
+    /// Travel speed (`1m/s`, `3.6km/h`).
+    #[arg(long, default_value = "1m/s", value_name = "SPEED")]
+    pub speed: String,
+}
+
+/// An objective's column name: the id, then its unit (`head-weighted_m_s2`).
+pub fn column_name(o: &dyn Objective) -> String {
+    match o.unit() {
+        "" => o.name().to_string(),
+        "%" => format!("{}_percent", o.name()),
+        u => format!("{}_{}", o.name(), u.replace('/', "_")),
+    }
+}
+
+impl ObjectiveArgs {
+    pub fn objectives(&self, model: &Model) -> Result<Vec<Box<dyn Objective>>, CliError> {
+        let mut out: Vec<Box<dyn Objective>> = Vec::new();
+        for name in &self.objectives {
+            let o = objective_by_name(name, model, "--objective")?;
+            if out.iter().any(|p| p.name() == o.name()) {
+                return Err(cushionopt::error::InputError::new(format!(
+                    "objective `{name}` is given twice"
+                ))
+                .at(Location::new("--objective"))
+                .hint("name each objective once")
+                .into());
+            }
+            out.push(o);
+        }
+        Ok(out)
+    }
+
+    pub fn setting(&self) -> Result<Setting, CliError> {
+        let surface = parse_surface(&self.surface, |p| std::fs::read_to_string(p))?;
+        let speed = cushionopt::units::parse_speed(&self.speed)
+            .map_err(|e| e.at(Location::new("--speed")))?;
+        let speed = check_speed_m_s(speed)?;
+        Ok(Setting::new(self.fmin, self.fmax, surface, speed)?)
+    }
+
+    /// The evaluator for a model (which carries the reference cushion).
+    pub fn evaluator(&self, model: &Model) -> Result<Evaluator, CliError> {
+        let objectives = self.objectives(model)?;
+        Ok(Evaluator::new(model, self.setting()?, objectives)?)
+    }
+}

@@ -1,0 +1,170 @@
+//! Ground responses for many cushions from one factorisation per frequency.
+//!
+//! The cushion is one link: changing its stiffness and damping by Δk and Δc changes the dynamic
+//! stiffness by a rank-one term, D(s) = D₀(s) + z(s) e eᵀ with z = Δk + s Δc and e the cushion's
+//! incidence vector (upper end +1, lower end −1). When the cushion's lower end is the ground, the
+//! ground force changes too, F = F₀ + z e. With u = D₀⁻¹F₀, w = D₀⁻¹e, α = eᵀu and β = eᵀw,
+//! Sherman–Morrison gives for every DOF
+//!
+//! ```text
+//!     y = u − w · z (α − γ) / (1 + z β),      γ = 1 if the cushion stands on the ground, else 0,
+//! ```
+//!
+//! so once u, w, α, β are stored, a new cushion costs a few complex operations per frequency and
+//! DOF, whatever the size of the model. The reference D₀ is the model with its own cushion, a
+//! grounded, well-conditioned system. Tests check the formula against the direct solve to 1e-9.
+
+use crate::error::{Error, Result};
+use crate::frf::{self, Excitation};
+use crate::system::System;
+use num_complex::Complex64;
+use rayon::prelude::*;
+use std::f64::consts::PI;
+
+/// Precomputed reference responses on a fixed frequency grid for the DOFs asked for.
+#[derive(Debug, Clone)]
+pub struct CushionSweep {
+    pub frequency_hz: Vec<f64>,
+    /// The DOFs tracked, in the order of [`Response::dof`].
+    pub outputs: Vec<usize>,
+    reference_stiffness: f64,
+    reference_damping: f64,
+    on_ground: bool,
+    /// Per frequency: u and w at the tracked outputs, then α and β.
+    u: Vec<Vec<Complex64>>,
+    w: Vec<Vec<Complex64>>,
+    alpha: Vec<Complex64>,
+    beta: Vec<Complex64>,
+    /// Static: eᵀ y₀ under gravity and eᵀ K₀⁻¹ e, for the cushion's static compression.
+    static_extension_m: f64,
+    static_flexibility_m_per_n: f64,
+}
+
+/// The ground-to-DOF transmissibility for one cushion on the sweep's grid.
+#[derive(Debug, Clone)]
+pub struct Response {
+    /// `dof[k][i]`: output k of [`CushionSweep::outputs`] at frequency i, per unit ground motion.
+    pub dof: Vec<Vec<Complex64>>,
+    /// Cushion deflection (upper minus lower end displacement) per unit ground motion.
+    pub travel: Vec<Complex64>,
+    /// Static compression of the cushion under gravity, m.
+    pub static_sag_m: f64,
+}
+
+impl CushionSweep {
+    /// `system` with its own cushion is the reference; `outputs` are DOF indices.
+    pub fn new(system: &System, outputs: &[usize], frequency_hz: &[f64]) -> Result<CushionSweep> {
+        let (reference_stiffness, reference_damping) = (
+            system.cushion.stiffness_n_per_m,
+            system.cushion.damping_n_s_per_m,
+        );
+        let e = system.cushion_incidence().map(|x| Complex64::new(x, 0.0));
+        let on_ground = system.cushion.lower.is_none();
+        let columns: Vec<(Vec<Complex64>, Vec<Complex64>, Complex64, Complex64)> = frequency_hz
+            .par_iter()
+            .map(|&f| {
+                let s = Complex64::new(0.0, 2.0 * PI * f);
+                let lu = system.dynamic_stiffness(s).lu();
+                let singular = || Error::Numerical(format!("singular dynamic stiffness at {f} Hz"));
+                let u = lu.solve(&system.ground_force(s)).ok_or_else(singular)?;
+                let w = lu.solve(&e).ok_or_else(singular)?;
+                let alpha = (e.transpose() * &u)[(0, 0)];
+                let beta = (e.transpose() * &w)[(0, 0)];
+                Ok((
+                    outputs.iter().map(|&o| u[o]).collect(),
+                    outputs.iter().map(|&o| w[o]).collect(),
+                    alpha,
+                    beta,
+                ))
+            })
+            .collect::<Result<_>>()?;
+        let e_real = system.cushion_incidence();
+        let k_chol = system.stiffness.clone().cholesky().ok_or_else(|| {
+            Error::Numerical("the stiffness matrix is not positive definite".into())
+        })?;
+        let y0 = system
+            .static_deflection()
+            .ok_or_else(|| Error::Numerical("no static equilibrium".into()))?;
+        let static_extension_m = e_real.dot(&y0);
+        let static_flexibility_m_per_n = e_real.dot(&k_chol.solve(&e_real));
+        let mut sweep = CushionSweep {
+            frequency_hz: frequency_hz.to_vec(),
+            outputs: outputs.to_vec(),
+            reference_stiffness,
+            reference_damping,
+            on_ground,
+            u: Vec::with_capacity(columns.len()),
+            w: Vec::with_capacity(columns.len()),
+            alpha: Vec::with_capacity(columns.len()),
+            beta: Vec::with_capacity(columns.len()),
+            static_extension_m,
+            static_flexibility_m_per_n,
+        };
+        for (u, w, a, b) in columns {
+            sweep.u.push(u);
+            sweep.w.push(w);
+            sweep.alpha.push(a);
+            sweep.beta.push(b);
+        }
+        Ok(sweep)
+    }
+
+    /// The responses with a cushion of this stiffness (N/m) and damping (N·s/m).
+    pub fn response(&self, stiffness_n_per_m: f64, damping_n_s_per_m: f64) -> Response {
+        let dk = stiffness_n_per_m - self.reference_stiffness;
+        let dc = damping_n_s_per_m - self.reference_damping;
+        let gamma = if self.on_ground { 1.0 } else { 0.0 };
+        let n_out = self.outputs.len();
+        let mut dof = vec![Vec::with_capacity(self.frequency_hz.len()); n_out];
+        let mut travel = Vec::with_capacity(self.frequency_hz.len());
+        for (i, &f) in self.frequency_hz.iter().enumerate() {
+            let z = Complex64::new(dk, 2.0 * PI * f * dc);
+            let (alpha, beta) = (self.alpha[i], self.beta[i]);
+            let rho = z * (alpha - gamma) / (1.0 + z * beta);
+            for (k, out) in dof.iter_mut().enumerate() {
+                out.push(self.u[i][k] - self.w[i][k] * rho);
+            }
+            // eᵀy = α − β ρ is the upper minus the lower end; a grounded lower end moves by 1.
+            travel.push(alpha - beta * rho - gamma);
+        }
+        // Static: y = y₀ − Δk w₀ (eᵀy₀)/(1 + Δk eᵀw₀); the compression is −eᵀy.
+        let extension = self.static_extension_m / (1.0 + dk * self.static_flexibility_m_per_n);
+        debug_assert!(n_out == dof.len());
+        Response {
+            dof,
+            travel,
+            static_sag_m: -extension,
+        }
+    }
+
+    /// The same responses by a direct solve of the whole system (the reference for tests);
+    /// `system` is the one the sweep was built from.
+    pub fn direct_response(
+        &self,
+        system: &System,
+        stiffness_n_per_m: f64,
+        damping_n_s_per_m: f64,
+    ) -> Result<Response> {
+        let changed = system.with_cushion(stiffness_n_per_m, damping_n_s_per_m);
+        let e = changed.cushion_incidence();
+        let gamma = if self.on_ground { 1.0 } else { 0.0 };
+        let mut dof = vec![Vec::new(); self.outputs.len()];
+        let mut travel = Vec::new();
+        for &f in &self.frequency_hz {
+            let y = frf::direct_response(&changed, Excitation::Ground, f)?;
+            for (k, &o) in self.outputs.iter().enumerate() {
+                dof[k].push(y[o]);
+            }
+            let ext: Complex64 = y.iter().zip(e.iter()).map(|(a, b)| a * b).sum();
+            travel.push(ext - gamma);
+        }
+        let y0 = changed
+            .static_deflection()
+            .ok_or_else(|| Error::Numerical("no static equilibrium".into()))?;
+        Ok(Response {
+            dof,
+            travel,
+            static_sag_m: -e.dot(&y0),
+        })
+    }
+}
