@@ -15,7 +15,8 @@ This is checked against a direct solve of (-w^2 M + jw C + K) Y = k_g + jw c_g b
 
 Usage (after `bash bench/setup.sh`):
     env -u OPENBLAS_CORETYPE -u OPENBLAS_L2_SIZE bench/.venv/bin/python bench/frf_vs_python_control.py
-Options: --points N (default 100000), --py-repeats (3), --rust-repeats (5), --no-build.
+Options: --points N (default 100000), --py-repeats (3), --rust-repeats (5), --build (rebuild first),
+--no-build. With slycot installed (bench/setup.sh --with-slycot) python-control is timed with and without it.
 """
 
 import argparse
@@ -123,8 +124,11 @@ def slycot_report():
     try:
         import slycot  # noqa: F401
     except ImportError:
-        return False, "absent: StateSpace frequency_response falls back to a Python loop of numpy.linalg.solve"
-    return True, f"present ({getattr(slycot, '__version__', '?')}): StateSpace frequency_response uses TB05AD (Laub's method), one call per frequency"
+        return False, ("absent: StateSpace frequency_response is a Python loop of numpy.linalg.solve "
+                       "(bash bench/setup.sh --with-slycot adds it)")
+    return True, (f"present ({getattr(slycot, '__version__', '?')}): StateSpace frequency_response uses "
+                  f"TB05AD (Laub's method, one Hessenberg reduction, then one call per frequency); "
+                  f"the fallback without it is timed too")
 
 
 def read_cushionopt_csv(path):
@@ -149,6 +153,9 @@ def main():
     ap.add_argument("--py-repeats", type=int, default=3)
     ap.add_argument("--rust-repeats", type=int, default=5)
     ap.add_argument("--no-build", action="store_true", help="fail instead of building a missing binary")
+    ap.add_argument("--build", action="store_true",
+                    help="run `cargo build --release` even if the binary exists (recommended: a stale binary "
+                         "times old code)")
     args = ap.parse_args()
 
     import control
@@ -175,6 +182,7 @@ def main():
     print(f"python-control : {control.__version__}   numpy {np.__version__}   scipy {scipy.__version__}")
     print(f"slycot         : {slycot_text}")
     print(f"BLAS           : {blas_report()}")
+    print(f"load average   : {' '.join(f'{x:.2f}' for x in os.getloadavg())}")
     print(f"OPENBLAS_CORETYPE={os.environ.get('OPENBLAS_CORETYPE', '(unset)')} "
           f"OPENBLAS_L2_SIZE={os.environ.get('OPENBLAS_L2_SIZE', '(unset)')}")
 
@@ -198,16 +206,36 @@ def main():
     if not check < 1e-10:
         sys.exit("state-space realisation disagrees with the direct solve: not timing a wrong model")
 
-    # --- python-control.
+    # --- python-control. With slycot installed, StateSpace evaluation uses TB05AD; python-control
+    # falls back to a Python loop of numpy.linalg.solve when `from slycot import tb05ad` fails, so
+    # both are timed in this run (sys.modules['slycot'] = None makes that import fail).
     f_hz = np.logspace(np.log10(FMIN_HZ), np.log10(FMAX_HZ), args.points)
     omega = 2 * np.pi * f_hz
-    print(f"\n== python-control frequency_response: {args.points} log-spaced points, "
-          f"{FMIN_HZ}-{FMAX_HZ} Hz, best of {args.py_repeats}")
-    t_py, t_py_all, resp = best_of(args.py_repeats, lambda: control.frequency_response(sys_ss, omega))
-    h_py = np.asarray(resp.complex).reshape(-1)
-    mag_py = np.abs(h_py)
-    print(f"runs (s)       : {', '.join(f'{t:.3f}' for t in t_py_all)}")
-    print(f"best           : {t_py:.3f} s  ({t_py / args.points * 1e6:.2f} us per frequency)")
+    py = {}
+    variants = (["slycot"] if has_slycot else []) + ["numpy-loop"]
+    for variant in variants:
+        saved = sys.modules.get("slycot")
+        if variant == "numpy-loop":
+            sys.modules["slycot"] = None
+        try:
+            t, t_all, resp = best_of(args.py_repeats, lambda: control.frequency_response(sys_ss, omega))
+        finally:
+            if saved is not None:
+                sys.modules["slycot"] = saved
+            elif variant == "numpy-loop":
+                del sys.modules["slycot"]
+        how = ("TB05AD via slycot" if variant == "slycot"
+               else "no slycot: Python loop of numpy.linalg.solve")
+        print(f"\n== python-control frequency_response ({how}): {args.points} log-spaced points, "
+              f"{FMIN_HZ}-{FMAX_HZ} Hz, best of {args.py_repeats}")
+        print(f"runs (s)       : {', '.join(f'{x:.3f}' for x in t_all)}")
+        print(f"best           : {t:.3f} s  ({t / args.points * 1e6:.2f} us per frequency)")
+        py[variant] = dict(time=t, mag=np.abs(np.asarray(resp.complex).reshape(-1)))
+    ref = variants[0]
+    mag_py = py[ref]["mag"]
+    if len(py) == 2:
+        d = np.max(np.abs(py["slycot"]["mag"] - py["numpy-loop"]["mag"]) / py["numpy-loop"]["mag"])
+        print(f"slycot vs numpy loop: max relative difference of |H| {d:.1e}")
 
     # Context only (not the comparison asked for): the same response as one batched numpy solve.
     t_np, _, h_np = best_of(args.py_repeats, lambda: direct_response(M, C, K, kg, cg, out_index, omega))
@@ -216,13 +244,21 @@ def main():
           f"(max rel. diff. of magnitude vs python-control {np_vs_py:.1e})")
 
     # --- cushionopt, as a whole process.
-    if not BINARY.exists():
+    if args.build or not BINARY.exists():
         if args.no_build:
             sys.exit(f"{BINARY} is missing; run `cargo build --release`")
-        print(f"\n{BINARY} missing: cargo build --release", flush=True)
+        print(f"\ncargo build --release ({'asked for' if args.build else 'binary missing'})", flush=True)
         subprocess.run(["cargo", "build", "--release"], cwd=ROOT, check=True)
+    built = BINARY.stat().st_mtime
+    newer = sorted(str(p.relative_to(ROOT)) for p in (ROOT / "src").rglob("*.rs") if p.stat().st_mtime > built)
+    print(f"\nbinary         : {BINARY.relative_to(ROOT)}, built "
+          f"{time.strftime('%Y-%m-%d %H:%M:%S', time.localtime(built))}")
+    if newer:
+        print(f"WARNING: {len(newer)} source file(s) are newer than the binary ({', '.join(newer[:5])}"
+              f"{', ...' if len(newer) > 5 else ''}): the timings are of older code; rerun with --build")
 
     results = {}
+    csv_bytes = {}
     tmpdir = Path(tempfile.mkdtemp(prefix="cushionopt-bench-"))
     try:
         for method in ("modal", "direct"):
@@ -242,6 +278,7 @@ def main():
             freq_diff = np.max(np.abs(f_rs - f_hz) / f_hz)
             agree = np.max(np.abs(mag_rs - mag_py) / mag_py)
             where = f_hz[np.argmax(np.abs(mag_rs - mag_py) / mag_py)]
+            csv_bytes[method] = out_csv.read_bytes()
             results[method] = dict(time=t_rs, runs=t_rs_all, agree=agree, where=where,
                                    freq_diff=freq_diff, size=out_csv.stat().st_size)
             print(f"\n== cushionopt --method {method}: whole process incl. start and CSV writing, "
@@ -257,18 +294,34 @@ def main():
                       f"{agree:.2e} > {AGREEMENT_LIMIT:g} !!!!!")
     finally:
         shutil.rmtree(tmpdir, ignore_errors=True)
+    # Where the process's time goes, roughly: a run of 2 points is start-up, parsing and model set-up.
+    t_start, _, _ = best_of(args.rust_repeats, lambda: subprocess.run(
+        [str(BINARY), "frf", "--points", "2", "--format", "csv"], stdout=subprocess.DEVNULL, check=True, cwd=ROOT))
+    print(f"\nprocess floor  : `frf --points 2 --format csv` takes {t_start * 1e3:.1f} ms (best of {args.rust_repeats})")
+    if csv_bytes.get("modal") == csv_bytes.get("direct"):
+        print("\nNOTE: the modal and direct CSVs are byte-identical: the modal path most likely fell back "
+              "to the direct solve (its self-check failed), so `modal` timed the direct method")
 
     # --- Summary.
-    print("\n== Summary (100x target: cushionopt at least 100 times faster than python-control)")
-    print(f"{'':34}{'time (s)':>10}{'speed-up':>11}{'max rel |H| diff':>18}")
-    print(f"{'python-control frequency_response':34}{t_py:>10.4f}{'1x':>11}{'(reference)':>18}")
+    print(f"\n== Summary, {args.points} points (target: cushionopt at least 100x faster than python-control)")
+    print(f"load average at the end: {' '.join(f'{x:.2f}' for x in os.getloadavg())} "
+          f"(on {os.cpu_count()} CPUs; other work on the machine slows both sides)")
+    names = {"slycot": "python-control (slycot TB05AD)", "numpy-loop": "python-control (no slycot)"}
+    print(f"{'':36}{'time (s)':>10}   speed-up vs " + ",  ".join(names[v] for v in variants)
+          + f"   max rel |H| diff vs {names[ref]}")
+    for v in variants:
+        print(f"{names[v]:36}{py[v]['time']:>10.4f}")
     ok = True
+    verdicts = []
     for method, r in results.items():
-        ratio = t_py / r["time"]
+        ratios = [py[v]["time"] / r["time"] for v in variants]
         ok &= r["agree"] <= AGREEMENT_LIMIT
         label = f"cushionopt --method {method}"
-        print(f"{label:34}{r['time']:>10.4f}{ratio:>10.1f}x{r['agree']:>18.2e}"
-              f"   target {'MET' if ratio >= 100 else 'NOT MET'}")
+        print(f"{label:36}{r['time']:>10.4f}   " + ",  ".join(f"{x:.1f}x" for x in ratios)
+              + f"   {r['agree']:.2e}")
+        verdicts.append(f"{method}: {'MET' if min(ratios) >= 100 else 'NOT MET'} "
+                        f"({min(ratios):.1f}x against the faster python-control)")
+    print("100x target    : " + "; ".join(verdicts))
     print(f"python-control {control.__version__}, slycot {'present' if has_slycot else 'absent'}; "
           f"agreement {'within' if ok else 'OUTSIDE'} {AGREEMENT_LIMIT:g}")
     return 0 if ok else 1

@@ -16,6 +16,7 @@ pub const STANDARD_GRAVITY_M_S2: f64 = 9.80665;
 pub mod cushion_sweep;
 pub mod excitation;
 pub mod objective;
+pub mod optimize;
 pub mod pareto;
 pub mod quadrature;
 pub mod rank;

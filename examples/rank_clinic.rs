@@ -1,0 +1,58 @@
+//! Rank a small clinic's cushion stock for one client through the library API.
+//!
+//! The clinic keeps four cushions; the client rides mostly on a class C pavement at walking pace.
+//! We want a low weighted head acceleration (comfort) without a cushion that sags too far.
+//!
+//! Run with `cargo run --example rank_clinic`.
+
+use cushionopt::catalog::Catalog;
+use cushionopt::excitation::{RoadClass, Surface};
+use cushionopt::model::Model;
+use cushionopt::objective::{objective_by_name, Evaluator, Setting};
+use cushionopt::rank::rank_catalog;
+
+const CLINIC_STOCK: &str = "\
+id,name,category,stiffness_n_per_m,damping_n_s_per_m,price_eur
+roho-low-profile,Roho Low Profile,air,68600,1015,420
+jay-j2,Jay J2 Deep Contour,gel,39970,571,510
+comfort-mate,Comfort Mate Foam,foam,183200,1689,95
+house-foam,House foam (measured 2026),foam,120000,900,60
+";
+
+fn main() -> Result<(), Box<dyn std::error::Error>> {
+    let catalog = Catalog::from_csv_str(CLINIC_STOCK, "clinic-stock.csv")?;
+    // The seed model, with this client's head a little heavier than the model's 5.5 kg.
+    let mut model = Model::built_in("weerapong2021").expect("built in");
+    model.set_parameter("head.mass=6kg")?;
+
+    let objectives = ["head-weighted", "static-sag"]
+        .iter()
+        .map(|name| objective_by_name(name, &model, "example"))
+        .collect::<Result<Vec<_>, _>>()?;
+    let (fmin, fmax) = Setting::DEFAULT_BAND_HZ;
+    let setting = Setting::new(fmin, fmax, Surface::Iso8608(RoadClass::C), 1.0)?;
+    let evaluator = Evaluator::new(&model, setting, objectives)?;
+
+    let ranking = rank_catalog(&evaluator, &catalog);
+    println!("rank  pareto  cushion                      a_w head (m/s²)  sag (mm)  price (EUR)");
+    for r in &ranking {
+        let c = &catalog.cushions[r.cushion];
+        let price = c
+            .extra
+            .iter()
+            .find(|(k, _)| k == "price_eur")
+            .map(|(_, v)| v.as_str());
+        println!(
+            "{:>4}  {:>6}  {:<27}  {:>15.4}  {:>8.2}  {:>11}",
+            r.rank,
+            r.pareto_rank,
+            c.name,
+            r.objectives[0],
+            r.objectives[1] * 1e3,
+            price.unwrap_or("-")
+        );
+    }
+    // Every cushion on the first front is a defensible choice; the clinician weighs the rest.
+    assert!(ranking.iter().any(|r| r.pareto_rank == 1));
+    Ok(())
+}
