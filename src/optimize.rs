@@ -242,7 +242,7 @@ impl<'a> Problem<'a> {
                     .map(|(_, d)| d.values[c.objective])
                     .fold(f64::INFINITY, f64::min);
                 format!(
-                    "{} <= {} (the least reachable within the bounds is {})",
+                    "{} <= {} (the least reachable within the bounds is {:.4e})",
                     names[c.objective], c.limit, best
                 )
             })

@@ -7,8 +7,10 @@ pub mod catalog_cmd;
 pub mod frf_cmd;
 pub mod modes_cmd;
 pub mod objective_args;
+pub mod optimize_cmd;
 pub mod output;
 pub mod rank_cmd;
+pub mod whatif_cmd;
 
 use clap::{Args, Parser, Subcommand};
 use cushionopt::catalog::{Catalog, Cushion};
@@ -65,6 +67,11 @@ pub enum Command {
     Models(catalog_cmd::ModelsArgs),
     /// Rank every cushion of a catalogue by one or more objectives (Pareto ranks for several).
     Rank(rank_cmd::RankArgs),
+    /// The best cushion (k2, c2) within bounds, or the Pareto front for several objectives.
+    Optimize(optimize_cmd::OptimizeArgs),
+    /// The same question on the baseline and on a changed model (--set), side by side, or
+    /// objectives over one parameter (--sweep).
+    Whatif(whatif_cmd::WhatifArgs),
     /// Compare the head transmissibility of every cushion of the catalogue (Figure 3 of the paper).
     Compare(frf_cmd::CompareArgs),
 }
@@ -193,6 +200,8 @@ pub fn run(cli: Cli) -> Result<String, CliError> {
         Command::Models(a) => catalog_cmd::run_models(&a),
         Command::Compare(a) => frf_cmd::run_compare(&a),
         Command::Rank(a) => rank_cmd::run(&a),
+        Command::Optimize(a) => optimize_cmd::run(&a),
+        Command::Whatif(a) => whatif_cmd::run(&a),
     }
 }
 
