@@ -243,6 +243,20 @@ def main():
     print(f"context        : one batched numpy.linalg.solve over all points takes {t_np:.3f} s "
           f"(max rel. diff. of magnitude vs python-control {np_vs_py:.1e})")
 
+    # Context only: python-control's time above covers no output; writing the same four columns
+    # as CSV (shortest round-trip floats, as cushionopt does) from Python costs this much on top.
+    ph_deg = np.degrees(np.unwrap(np.angle(np.asarray(resp.complex).reshape(-1))))
+    amp = mag_py * float(doc["model"]["ground_amplitude_m"])
+
+    def write_py_csv():
+        with open(os.devnull, "w") as out:
+            out.write("frequency_hz,head_magnitude,head_phase_deg,head_amplitude_m\n")
+            out.write("".join(f"{a!r},{b!r},{c!r},{d!r}\n" for a, b, c, d in
+                              zip(f_hz.tolist(), mag_py.tolist(), ph_deg.tolist(), amp.tolist())))
+
+    t_pycsv, _, _ = best_of(args.py_repeats, write_py_csv)
+    print(f"context        : writing the same CSV from Python (repr floats) adds {t_pycsv:.3f} s")
+
     # --- cushionopt, as a whole process.
     if args.build or not BINARY.exists():
         if args.no_build:
@@ -294,10 +308,17 @@ def main():
                       f"{agree:.2e} > {AGREEMENT_LIMIT:g} !!!!!")
     finally:
         shutil.rmtree(tmpdir, ignore_errors=True)
+    # Context: the same run with JSON output (serde_json formats floats with ryu).
+    json_cmd = [str(BINARY), "frf", "--fmin", str(FMIN_HZ), "--fmax", str(FMAX_HZ), "--points", str(args.points),
+                "--spacing", "log", "--format", "json", "--method", "modal"]
+    t_json, _, _ = best_of(args.rust_repeats, lambda: subprocess.run(
+        json_cmd, stdout=subprocess.DEVNULL, check=True, cwd=ROOT))
+    print(f"\ncontext        : `frf ... --method modal --format json` > /dev/null takes {t_json:.4f} s "
+          f"(best of {args.rust_repeats})")
     # Where the process's time goes, roughly: a run of 2 points is start-up, parsing and model set-up.
     t_start, _, _ = best_of(args.rust_repeats, lambda: subprocess.run(
         [str(BINARY), "frf", "--points", "2", "--format", "csv"], stdout=subprocess.DEVNULL, check=True, cwd=ROOT))
-    print(f"\nprocess floor  : `frf --points 2 --format csv` takes {t_start * 1e3:.1f} ms (best of {args.rust_repeats})")
+    print(f"process floor  : `frf --points 2 --format csv` takes {t_start * 1e3:.1f} ms (best of {args.rust_repeats})")
     if csv_bytes.get("modal") == csv_bytes.get("direct"):
         print("\nNOTE: the modal and direct CSVs are byte-identical: the modal path most likely fell back "
               "to the direct solve (its self-check failed), so `modal` timed the direct method")
@@ -306,9 +327,9 @@ def main():
     print(f"\n== Summary, {args.points} points (target: cushionopt at least 100x faster than python-control)")
     print(f"load average at the end: {' '.join(f'{x:.2f}' for x in os.getloadavg())} "
           f"(on {os.cpu_count()} CPUs; other work on the machine slows both sides)")
-    names = {"slycot": "python-control (slycot TB05AD)", "numpy-loop": "python-control (no slycot)"}
-    print(f"{'':36}{'time (s)':>10}   speed-up vs " + ",  ".join(names[v] for v in variants)
-          + f"   max rel |H| diff vs {names[ref]}")
+    names = {"slycot": "python-control, slycot TB05AD", "numpy-loop": "python-control, no slycot"}
+    short = {"slycot": "vs slycot", "numpy-loop": "vs no slycot"}
+    print(f"{'':36}{'time (s)':>10}" + "".join(f"{short[v]:>15}" for v in variants) + f"{'max rel |H| diff':>18}")
     for v in variants:
         print(f"{names[v]:36}{py[v]['time']:>10.4f}")
     ok = True
@@ -317,10 +338,11 @@ def main():
         ratios = [py[v]["time"] / r["time"] for v in variants]
         ok &= r["agree"] <= AGREEMENT_LIMIT
         label = f"cushionopt --method {method}"
-        print(f"{label:36}{r['time']:>10.4f}   " + ",  ".join(f"{x:.1f}x" for x in ratios)
-              + f"   {r['agree']:.2e}")
+        print(f"{label:36}{r['time']:>10.4f}" + "".join(f"{x:>14.1f}x" for x in ratios)
+              + f"{r['agree']:>18.2e}")
         verdicts.append(f"{method}: {'MET' if min(ratios) >= 100 else 'NOT MET'} "
                         f"({min(ratios):.1f}x against the faster python-control)")
+    print(f"(|H| differences are against {names[ref]})")
     print("100x target    : " + "; ".join(verdicts))
     print(f"python-control {control.__version__}, slycot {'present' if has_slycot else 'absent'}; "
           f"agreement {'within' if ok else 'OUTSIDE'} {AGREEMENT_LIMIT:g}")

@@ -104,16 +104,23 @@ pub fn frequency_grid(
         ));
     }
     let last = (points - 1) as f64;
-    Ok((0..points)
+    let (ln_min, ln_span) = (fmin_hz.ln(), (fmax_hz / fmin_hz).ln());
+    let mut grid: Vec<f64> = (0..points)
+        .into_par_iter()
+        .with_min_len(8192)
         .map(|i| {
             let t = i as f64 / last;
             match spacing {
                 Spacing::Linear => fmin_hz + t * (fmax_hz - fmin_hz),
-                Spacing::Log => fmin_hz * (fmax_hz / fmin_hz).powf(t),
+                Spacing::Log => (ln_min + t * ln_span).exp(),
             }
         })
         .map(|f| f.clamp(fmin_hz, fmax_hz))
-        .collect())
+        .collect();
+    // The ends exactly as asked.
+    grid[0] = fmin_hz;
+    grid[points - 1] = fmax_hz;
+    Ok(grid)
 }
 
 /// Displacement of every DOF at s = jω, per unit input, by a direct LU solve.
@@ -196,11 +203,15 @@ pub fn frequency_response(
 
 /// Phase in degrees, unwrapped continuously from the first value (lag negative).
 pub fn unwrap_phase_deg(values: &[Complex64]) -> Vec<f64> {
+    let principal: Vec<f64> = values
+        .par_iter()
+        .with_min_len(8192)
+        .map(|v| v.arg().to_degrees())
+        .collect();
     let mut out = Vec::with_capacity(values.len());
     let mut offset = 0.0;
     let mut previous: Option<f64> = None;
-    for v in values {
-        let raw = v.arg().to_degrees();
+    for &raw in &principal {
         if let Some(p) = previous {
             let mut d = raw + offset - p;
             while d > 180.0 {
@@ -217,6 +228,15 @@ pub fn unwrap_phase_deg(values: &[Complex64]) -> Vec<f64> {
         previous = Some(unwrapped);
     }
     out
+}
+
+/// |z| of every value, in parallel for long responses.
+pub fn magnitudes(values: &[Complex64]) -> Vec<f64> {
+    values
+        .par_iter()
+        .with_min_len(8192)
+        .map(|z| z.norm())
+        .collect()
 }
 
 /// The index of the largest value (the first, on ties); None when empty.

@@ -215,7 +215,7 @@ pub fn run(a: &FrfArgs) -> Result<String, CliError> {
                     })
                     .collect(),
             };
-            let magnitude: Vec<f64> = h.iter().map(|z| z.norm()).collect();
+            let magnitude = frf::magnitudes(&h);
             let amplitude = (excitation == Excitation::Ground && reference.is_none()).then(|| {
                 frequency_hz
                     .iter()
@@ -289,23 +289,31 @@ pub fn run(a: &FrfArgs) -> Result<String, CliError> {
                     header.push(format!("{c}_amplitude_{amp_unit}"));
                 }
             }
-            let number = if fmt == Format::Csv { exact } else { human };
+            if fmt == Format::Csv {
+                let mut columns: Vec<&[f64]> = vec![&frequency_hz];
+                for s in &series {
+                    columns.push(&s.magnitude);
+                    columns.push(&s.phase_deg);
+                    if let Some(amp) = &s.amplitude {
+                        columns.push(amp);
+                    }
+                }
+                return Ok(output::numeric_csv(&header, &columns));
+            }
             let rows: Vec<Vec<String>> = (0..frequency_hz.len())
                 .map(|i| {
-                    let mut r = vec![number(frequency_hz[i])];
+                    let mut r = vec![human(frequency_hz[i])];
                     for s in &series {
-                        r.push(number(s.magnitude[i]));
-                        r.push(number(s.phase_deg[i]));
+                        r.push(human(s.magnitude[i]));
+                        r.push(human(s.phase_deg[i]));
                         if let Some(amp) = &s.amplitude {
-                            r.push(number(amp[i]));
+                            r.push(human(amp[i]));
                         }
                     }
                     r
                 })
                 .collect();
-            if fmt == Format::Csv {
-                Ok(output::csv(&header, &rows))
-            } else {
+            {
                 let mut text = format!(
                     "# model {}, cushion {}, input {}, {}\n",
                     model.id,
