@@ -230,6 +230,47 @@ pub fn unwrap_phase_deg(values: &[Complex64]) -> Vec<f64> {
     out
 }
 
+/// The largest magnitude over a sampled band and its frequency.
+///
+/// The largest sample is refined by successive parabolic interpolation on exact values
+/// `exact(f)` = |h(f)|: near a resonance 1/|h|² is close to a quadratic in f² (exactly so
+/// for a one-DOF receptance, (k − mω²)² + c²ω²), so each parabola in (f², 1/|h|²) through
+/// three bracketing points lands very near the peak, and a few steps reach it to ~1e-12.
+/// The band ends are samples, so a peak at an end is exact.
+pub fn refined_peak(frequency_hz: &[f64], m: &[f64], exact: impl Fn(f64) -> f64) -> (f64, f64) {
+    let i = peak_index(m).unwrap_or(0);
+    if i == 0 || i + 1 >= m.len() || m[i] == 0.0 {
+        return (frequency_hz[i], m[i]);
+    }
+    let f = frequency_hz;
+    let mut bracket = [(f[i - 1], m[i - 1]), (f[i], m[i]), (f[i + 1], m[i + 1])];
+    for _ in 0..8 {
+        let [(fa, ha), (fb, hb), (fc, hc)] = bracket;
+        let (x0, x1, x2) = (fa * fa, fb * fb, fc * fc);
+        let (y0, y1, y2) = (1.0 / (ha * ha), 1.0 / (hb * hb), 1.0 / (hc * hc));
+        let d0 = (y1 - y0) / (x1 - x0);
+        let d1 = (y2 - y1) / (x2 - x1);
+        let curvature = (d1 - d0) / (x2 - x0);
+        if curvature.is_nan() || curvature <= 0.0 {
+            break;
+        }
+        let slope = d0 + curvature * (x1 - x0);
+        let dx = -slope / (2.0 * curvature);
+        let fv = (x1 + dx).clamp(x0, x2).sqrt();
+        if (fv - fb).abs() <= 1e-10 * fb || fv <= fa || fv >= fc {
+            break;
+        }
+        let hv = exact(fv);
+        bracket = match (fv < fb, hv > hb) {
+            (true, true) => [(fa, ha), (fv, hv), (fb, hb)],
+            (true, false) => [(fv, hv), (fb, hb), (fc, hc)],
+            (false, true) => [(fb, hb), (fv, hv), (fc, hc)],
+            (false, false) => [(fa, ha), (fb, hb), (fv, hv)],
+        };
+    }
+    bracket[1]
+}
+
 /// |z| of every value, in parallel for long responses.
 pub fn magnitudes(values: &[Complex64]) -> Vec<f64> {
     values

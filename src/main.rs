@@ -11,9 +11,14 @@ fn main() -> ExitCode {
         Ok(a) => a,
         Err(e) => {
             // --help and --version are successes on stdout; every usage error is bad input.
-            let code = if e.use_stderr() { 2 } else { 0 };
-            let _ = e.print();
-            return ExitCode::from(code);
+            if !e.use_stderr() {
+                let _ = e.print();
+                return ExitCode::SUCCESS;
+            }
+            let text = e.render().to_string();
+            eprintln!("{}", text.trim_end());
+            eprintln!("  hint: `cushionopt help` lists the commands; `cushionopt COMMAND --help` its options and defaults");
+            return ExitCode::from(2);
         }
     };
     match cli::run(args) {

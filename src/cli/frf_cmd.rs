@@ -83,7 +83,7 @@ pub struct FrfArgs {
     #[command(flatten)]
     pub band: BandArgs,
     /// Ground input amplitude (`5mm`, `0.005m`, `0.2in`) [default: the model's, 5mm for weerapong2021].
-    #[arg(long, value_name = "LENGTH")]
+    #[arg(long, value_name = "LENGTH", allow_hyphen_values = true)]
     pub amplitude: Option<String>,
     /// Evaluation method.
     #[arg(long, value_enum, default_value_t = MethodArg::Modal)]
@@ -381,18 +381,26 @@ pub fn run_compare(a: &CompareArgs) -> Result<String, CliError> {
             Method::Modal,
         )?
         .remove(0);
-        let magnitude: Vec<f64> = h.iter().map(|z| z.norm()).collect();
+        let magnitude = frf::magnitudes(&h);
+        check_finite(&magnitude, "the frequency response")?;
+        // The peak between samples, from exact solves; its phase continues the unwrapped curve.
+        let exact =
+            |f: f64| frf::direct_response(&system, Excitation::Ground, f).map(|y| y[output]);
+        let (peak_hz, peak) = frf::refined_peak(&frequency_hz, &magnitude, |f| {
+            exact(f).map(|z| z.norm()).unwrap_or(0.0)
+        });
         let phase = frf::unwrap_phase_deg(&h);
         let i = frf::peak_index(&magnitude).unwrap_or(0);
-        check_finite(&magnitude, "the frequency response")?;
+        let at_peak = exact(peak_hz)?.arg().to_degrees();
+        let phase_at_peak_deg = at_peak + 360.0 * ((phase[i] - at_peak) / 360.0).round();
         rows.push(CompareRow {
             id: c.id.clone(),
             name: c.name.clone(),
             stiffness_n_per_m: c.stiffness_n_per_m,
             damping_n_s_per_m: c.damping_n_s_per_m,
-            peak_frequency_hz: frequency_hz[i],
-            peak_magnitude: magnitude[i],
-            phase_at_peak_deg: phase[i],
+            peak_frequency_hz: peak_hz,
+            peak_magnitude: peak,
+            phase_at_peak_deg,
         });
     }
     let header: Vec<String> = [
@@ -431,7 +439,7 @@ pub fn run_compare(a: &CompareArgs) -> Result<String, CliError> {
                 Ok(output::csv(&header, &cells))
             } else {
                 Ok(format!(
-                    "# peak of |{}/ground| transmissibility per cushion, {}–{} Hz, {} points\n{}",
+                    "# peak of |{}/ground| transmissibility per cushion, {}–{} Hz ({} points, refined between them)\n{}",
                     a.output,
                     human(a.band.fmin),
                     human(a.band.fmax),

@@ -24,7 +24,12 @@ pub struct ObjectiveArgs {
     #[arg(long, default_value = "iso8608:C", value_name = "SPEC")]
     pub surface: String,
     /// Travel speed (`1m/s`, `3.6km/h`).
-    #[arg(long, default_value = "1m/s", value_name = "SPEED")]
+    #[arg(
+        long,
+        default_value = "1m/s",
+        allow_hyphen_values = true,
+        value_name = "SPEED"
+    )]
     pub speed: String,
 }
 

@@ -29,10 +29,20 @@ pub struct OptimizeArgs {
 pub struct SearchArgs {
     /// Cushion stiffness bounds MIN..MAX (N/m, or with a unit: 20kN/m..250kN/m); the default
     /// spans the paper's commercial cushions (40-183 kN/m) with room either side.
-    #[arg(long, default_value = "20000..250000", value_name = "MIN..MAX")]
+    #[arg(
+        long,
+        default_value = "20000..250000",
+        allow_hyphen_values = true,
+        value_name = "MIN..MAX"
+    )]
     pub stiffness: String,
     /// Cushion damping bounds MIN..MAX (N*s/m); the default spans the paper's 397-1689 N*s/m.
-    #[arg(long, default_value = "100..3000", value_name = "MIN..MAX")]
+    #[arg(
+        long,
+        default_value = "100..3000",
+        allow_hyphen_values = true,
+        value_name = "MIN..MAX"
+    )]
     pub damping: String,
     /// Constraint on any objective, repeatable: `cushion-travel<=2mm`, `static-sag<=10mm`,
     /// `head-peak<=4`, `head-weighted<=0.35` (m/s2).
