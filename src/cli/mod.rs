@@ -4,12 +4,15 @@
 //! bad input leaves stdout empty (exit 2) and a failure leaves it empty too (exit 1).
 
 pub mod catalog_cmd;
+pub mod files;
 pub mod frf_cmd;
 pub mod modes_cmd;
 pub mod objective_args;
 pub mod optimize_cmd;
 pub mod output;
+pub mod plot_cmd;
 pub mod rank_cmd;
+pub mod report_cmd;
 pub mod whatif_cmd;
 
 use clap::{Args, Parser, Subcommand};
@@ -72,6 +75,10 @@ pub enum Command {
     /// The same question on the baseline and on a changed model (--set), side by side, or
     /// objectives over one parameter (--sweep).
     Whatif(whatif_cmd::WhatifArgs),
+    /// Draw one figure as SVG: bode, ratio, modes, ranking or pareto.
+    Plot(plot_cmd::PlotArgs),
+    /// Write a self-contained HTML report (figures, ranking, optimum, front, validation).
+    Report(report_cmd::ReportArgs),
     /// Compare the head transmissibility of every cushion of the catalogue (Figure 3 of the paper).
     Compare(frf_cmd::CompareArgs),
 }
@@ -202,6 +209,8 @@ pub fn run(cli: Cli) -> Result<String, CliError> {
         Command::Rank(a) => rank_cmd::run(&a),
         Command::Optimize(a) => optimize_cmd::run(&a),
         Command::Whatif(a) => whatif_cmd::run(&a),
+        Command::Plot(a) => plot_cmd::run(&a),
+        Command::Report(a) => report_cmd::run(&a),
     }
 }
 

@@ -10,8 +10,9 @@ use cushionopt::objective::{objective_by_name, Evaluator, Objective, Setting};
 #[derive(Args, Debug, Clone)]
 pub struct ObjectiveArgs {
     /// Objective to minimise, repeatable: head-peak, head-weighted, seat-weighted,
-    /// cushion-travel, static-sag, seat-seat.
-    #[arg(long = "objective", value_name = "NAME", default_values_t = ["head-peak".to_string()])]
+    /// cushion-travel, static-sag, seat-seat [default: head-peak; for report and the pareto
+    /// plot: head-weighted, static-sag, head-peak].
+    #[arg(long = "objective", value_name = "NAME")]
     pub objectives: Vec<String>,
     /// Lowest frequency of the objectives' band, Hz.
     #[arg(long, default_value_t = Setting::DEFAULT_BAND_HZ.0)]
@@ -43,9 +44,27 @@ pub fn column_name(o: &dyn Objective) -> String {
 }
 
 impl ObjectiveArgs {
+    /// The objectives asked for, or head-peak when none were.
+    pub fn names(&self) -> Vec<String> {
+        if self.objectives.is_empty() {
+            vec!["head-peak".to_string()]
+        } else {
+            self.objectives.clone()
+        }
+    }
+
+    /// The same options with `default` as the objectives when none were given.
+    pub fn or_default(&self, default: &[&str]) -> ObjectiveArgs {
+        let mut o = self.clone();
+        if o.objectives.is_empty() {
+            o.objectives = default.iter().map(|s| s.to_string()).collect();
+        }
+        o
+    }
+
     pub fn objectives(&self, model: &Model) -> Result<Vec<Box<dyn Objective>>, CliError> {
         let mut out: Vec<Box<dyn Objective>> = Vec::new();
-        for name in &self.objectives {
+        for name in &self.names() {
             let o = objective_by_name(name, model, "--objective")?;
             if out.iter().any(|p| p.name() == o.name()) {
                 return Err(cushionopt::error::InputError::new(format!(

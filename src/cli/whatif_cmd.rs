@@ -51,7 +51,7 @@ fn side(
     }
     // The optimum shift is asked of the first objective alone.
     let mut first = a.objectives.clone();
-    first.objectives.truncate(1);
+    first.objectives = a.objectives.names()[..1].to_vec();
     let optimum = optimise(model, &first, &a.search)?;
     Ok(Side { ranking, optimum })
 }
@@ -73,7 +73,7 @@ fn compare(a: &WhatifArgs) -> Result<String, CliError> {
     let base = side(a, &baseline_model, catalog)?;
     let what = side(a, &loaded.model, catalog)?;
     let names = base.optimum.evaluator.names();
-    let all_names = a.objectives.objectives.clone();
+    let all_names = a.objectives.names();
     let rank_of = |r: &[RankedCushion], i: usize| {
         r.iter()
             .find(|x| x.cushion == i)

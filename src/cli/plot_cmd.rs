@@ -1,0 +1,108 @@
+//! `cushionopt plot KIND --out FILE`: one figure as SVG.
+
+use super::files::write_whole;
+use super::frf_cmd::SpacingArg;
+use super::objective_args::ObjectiveArgs;
+use super::optimize_cmd::{optimise, SearchArgs};
+use super::{resolve_dof, CliError, ModelArgs};
+use clap::{Args, ValueEnum};
+use cushionopt::error::{InputError, Location};
+use cushionopt::figures;
+use cushionopt::frf::{self, Spacing};
+use cushionopt::plot::Scale;
+use cushionopt::rank::rank_catalog;
+
+#[derive(Debug, Clone, Copy, ValueEnum)]
+pub enum PlotKind {
+    /// Magnitude and phase of ground-to-DOF transmissibility per cushion (the paper's Figure 3).
+    Bode,
+    /// Ratio of two DOFs' motion per cushion (Figure 2: head to pelvis).
+    Ratio,
+    /// Undamped mode shapes.
+    Modes,
+    /// The catalogue ranked by the first objective.
+    Ranking,
+    /// The Pareto front of the first two objectives with the catalogue against it.
+    Pareto,
+}
+
+#[derive(Args, Debug)]
+pub struct PlotArgs {
+    /// The figure.
+    #[arg(value_enum)]
+    pub kind: PlotKind,
+    /// The SVG file to write.
+    #[arg(long, value_name = "FILE")]
+    pub out: String,
+    #[command(flatten)]
+    pub model: ModelArgs,
+    #[command(flatten)]
+    pub objectives: ObjectiveArgs,
+    #[command(flatten)]
+    pub search: SearchArgs,
+    /// DOF whose response is drawn (bode, ratio).
+    #[arg(long, default_value = "head", value_name = "DOF")]
+    pub output: String,
+    /// The DOF of the ratio's denominator (ratio).
+    #[arg(long, default_value = "pelvis", value_name = "DOF")]
+    pub relative_to: String,
+    /// Frequencies drawn (bode, ratio).
+    #[arg(long, default_value_t = 1000)]
+    pub points: usize,
+    /// Frequency axis.
+    #[arg(long, value_enum, default_value_t = SpacingArg::Log)]
+    pub spacing: SpacingArg,
+}
+
+pub fn scale(spacing: SpacingArg) -> (Spacing, Scale) {
+    match spacing {
+        SpacingArg::Log => (Spacing::Log, Scale::Log),
+        SpacingArg::Linear => (Spacing::Linear, Scale::Linear),
+    }
+}
+
+/// The objectives of a front when none are given: comfort against sag.
+pub const FRONT_DEFAULT: [&str; 2] = ["head-weighted", "static-sag"];
+
+pub fn run(a: &PlotArgs) -> Result<String, CliError> {
+    let loaded = a.model.load()?;
+    let model = &loaded.model;
+    let (spacing, axis) = scale(a.spacing);
+    let grid = || frf::frequency_grid(a.objectives.fmin, a.objectives.fmax, a.points, spacing);
+    let svg = match a.kind {
+        PlotKind::Bode => {
+            let o = resolve_dof(model, &a.output, "--output")?;
+            figures::bode(model, &loaded.catalog, o, &grid()?, axis)?
+        }
+        PlotKind::Ratio => {
+            let o = resolve_dof(model, &a.output, "--output")?;
+            let r = resolve_dof(model, &a.relative_to, "--relative-to")?;
+            figures::ratio(model, &loaded.catalog, o, r, &grid()?, axis)?
+        }
+        PlotKind::Modes => figures::modes(model)?,
+        PlotKind::Ranking => {
+            let evaluator = a.objectives.evaluator(model)?;
+            let ranking = rank_catalog(&evaluator, &loaded.catalog);
+            figures::ranking(&evaluator, &loaded.catalog, &ranking, 0)?
+        }
+        PlotKind::Pareto => {
+            if a.objectives.objectives.len() == 1 {
+                return Err(InputError::new("a Pareto front needs two or more objectives")
+                    .at(Location::new("--objective"))
+                    .hint("name two, for example --objective head-weighted --objective static-sag")
+                    .into());
+            }
+            let result = optimise(model, &a.objectives.or_default(&FRONT_DEFAULT), &a.search)?;
+            figures::pareto(
+                &result.evaluator,
+                &result.outcome.front,
+                &loaded.catalog,
+                0,
+                1,
+            )?
+        }
+    };
+    write_whole(&a.out, &svg, "--out")?;
+    eprintln!("wrote {}", a.out);
+    Ok(String::new())
+}
