@@ -35,19 +35,46 @@ pub struct Catalog {
     pub cushions: Vec<Cushion>,
 }
 
-/// The 1-based line where the CSV row starting at or after byte `offset` stands: the reader
-/// reports the position where it began skipping comment and blank lines.
-fn row_line(text: &str, offset: usize) -> usize {
-    let mut line = line_of(text, offset);
-    for l in text[offset.min(text.len())..].lines() {
-        let t = l.trim();
-        if t.is_empty() || t.starts_with('#') {
-            line += 1;
-        } else {
-            break;
+/// Line numbers of CSV rows, counted forward from the previous row (rows come in file order),
+/// so a catalogue of N rows costs O(file size), not O(N × file size).
+struct RowLines<'t> {
+    text: &'t str,
+    offset: usize,
+    line: usize,
+}
+
+impl<'t> RowLines<'t> {
+    fn new(text: &'t str) -> Self {
+        RowLines {
+            text,
+            offset: 0,
+            line: 1,
         }
     }
-    line
+
+    /// The 1-based line where the row starting at or after byte `offset` stands: the reader
+    /// reports the position where it began skipping comment and blank lines.
+    fn at(&mut self, offset: usize) -> usize {
+        let offset = offset.min(self.text.len());
+        if offset < self.offset {
+            *self = RowLines::new(self.text);
+        }
+        self.line += self.text.as_bytes()[self.offset..offset]
+            .iter()
+            .filter(|&&b| b == b'\n')
+            .count();
+        self.offset = offset;
+        let mut line = self.line;
+        for l in self.text[offset..].lines() {
+            let t = l.trim();
+            if t.is_empty() || t.starts_with('#') {
+                line += 1;
+            } else {
+                break;
+            }
+        }
+        line
+    }
 }
 
 /// Checks one cushion's values; `loc` says where it came from.
@@ -88,6 +115,19 @@ impl Catalog {
         } else {
             Catalog::from_toml_str(text, source)
         }
+    }
+
+    /// The names of the extra fields of all cushions, in first-seen order.
+    pub fn extra_field_names(&self) -> Vec<String> {
+        let mut names: Vec<String> = Vec::new();
+        for c in &self.cushions {
+            for (k, _) in &c.extra {
+                if !names.contains(k) {
+                    names.push(k.clone());
+                }
+            }
+        }
+        names
     }
 
     pub fn get(&self, id: &str) -> Option<&Cushion> {
@@ -297,6 +337,7 @@ impl Catalog {
         let (name_col, cat_col) = (column("name"), column("category"));
         let mut cushions = Vec::new();
         let mut lines = Vec::new();
+        let mut row_lines = RowLines::new(text);
         for record in reader.records() {
             let record = record.map_err(|e| {
                 let line = e.position().map(|p| p.line() as usize).unwrap_or(0);
@@ -306,7 +347,7 @@ impl Catalog {
             })?;
             let line = record
                 .position()
-                .map(|p| row_line(text, p.byte() as usize))
+                .map(|p| row_lines.at(p.byte() as usize))
                 .unwrap_or(0);
             let loc = |field: &str| Location::new(source).line(line).field(field);
             let get = |i: usize| record.get(i).unwrap_or("").to_string();

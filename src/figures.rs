@@ -13,6 +13,15 @@ use crate::plot::{self, Scale, Series};
 use crate::rank::RankedCushion;
 use crate::system::System;
 
+/// The model's system with a catalogue cushion in the cushion link.
+fn with_cushion(model: &Model, c: &crate::catalog::Cushion) -> System {
+    System::assemble(
+        &model
+            .clone()
+            .with_cushion(c.stiffness_n_per_m, c.damping_n_s_per_m),
+    )
+}
+
 /// Ground-to-`output` transmissibility of every cushion: magnitude and unwrapped phase.
 pub fn bode(
     model: &Model,
@@ -24,11 +33,7 @@ pub fn bode(
     let mut magnitude = Vec::new();
     let mut phase = Vec::new();
     for c in &catalog.cushions {
-        let system = System::assemble(
-            &model
-                .clone()
-                .with_cushion(c.stiffness_n_per_m, c.damping_n_s_per_m),
-        );
+        let system = with_cushion(model, c);
         let h = frf::frequency_response(
             &system,
             Excitation::Ground,
@@ -72,11 +77,7 @@ pub fn ratio(
 ) -> Result<String> {
     let mut series = Vec::new();
     for c in &catalog.cushions {
-        let system = System::assemble(
-            &model
-                .clone()
-                .with_cushion(c.stiffness_n_per_m, c.damping_n_s_per_m),
-        );
+        let system = with_cushion(model, c);
         let h = frf::frequency_response(
             &system,
             Excitation::Ground,

@@ -58,14 +58,15 @@ pub fn escape(text: &str) -> String {
     s
 }
 
-/// Four significant figures for people.
-fn num(x: f64) -> String {
+/// `x` to `digits` significant figures for people: trailing zeros dropped, an exponent only
+/// outside 1e-3..1e6.
+pub fn significant(x: f64, digits: usize) -> String {
     if x == 0.0 {
         return "0".into();
     }
     let a = x.abs();
     if (1e-3..1e6).contains(&a) {
-        let decimals = (3 - a.log10().floor() as i32).clamp(0, 6) as usize;
+        let decimals = (digits as i32 - 1 - a.log10().floor() as i32).clamp(0, 12) as usize;
         let s = format!("{x:.decimals$}");
         if s.contains('.') {
             s.trim_end_matches('0').trim_end_matches('.').to_string()
@@ -73,8 +74,13 @@ fn num(x: f64) -> String {
             s
         }
     } else {
-        format!("{x:.3e}")
+        format!("{x:.prec$e}", prec = digits.saturating_sub(1))
     }
+}
+
+/// Four significant figures, the report's precision.
+fn num(x: f64) -> String {
+    significant(x, 4)
 }
 
 fn table(out: &mut String, header: &[String], rows: &[Vec<String>], highlight: &[bool]) {

@@ -30,14 +30,7 @@ pub fn load_catalog(path: &Option<String>) -> Result<Catalog, CliError> {
 pub fn run_cushions(a: &CushionsArgs) -> Result<String, CliError> {
     let catalog = load_catalog(&a.catalog)?;
     // Extra columns: the union of extra field names, in first-seen order.
-    let mut extra_names: Vec<String> = Vec::new();
-    for c in &catalog.cushions {
-        for (k, _) in &c.extra {
-            if !extra_names.contains(k) {
-                extra_names.push(k.clone());
-            }
-        }
-    }
+    let extra_names = catalog.extra_field_names();
     let extra_of = |c: &cushionopt::catalog::Cushion, k: &str| {
         c.extra
             .iter()

@@ -16,21 +16,7 @@ pub enum Format {
 
 /// A number for people: six significant digits, no exponent for ordinary magnitudes.
 pub fn human(x: f64) -> String {
-    if x == 0.0 {
-        return "0".into();
-    }
-    let a = x.abs();
-    if (1e-3..1e6).contains(&a) {
-        let decimals = (5 - a.log10().floor() as i32).clamp(0, 8) as usize;
-        let s = format!("{x:.decimals$}");
-        if s.contains('.') {
-            s.trim_end_matches('0').trim_end_matches('.').to_string()
-        } else {
-            s
-        }
-    } else {
-        format!("{x:.5e}")
-    }
+    cushionopt::report::significant(x, 6)
 }
 
 /// A number for files: shortest round-trip representation.

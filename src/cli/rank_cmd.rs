@@ -48,14 +48,7 @@ pub fn render(
     format: Format,
 ) -> String {
     let names = evaluator.names();
-    let mut extra_names: Vec<String> = Vec::new();
-    for c in &catalog.cushions {
-        for (k, _) in &c.extra {
-            if !extra_names.contains(k) {
-                extra_names.push(k.clone());
-            }
-        }
-    }
+    let extra_names = catalog.extra_field_names();
     match format {
         Format::Json => {
             let rows: Vec<Value> = ranking
