@@ -291,3 +291,60 @@ fn a_model_without_a_head_cannot_ask_for_head_objectives() {
     );
     std::fs::remove_file(&path).ok();
 }
+
+#[test]
+fn modes_json_follows_the_contract() {
+    let v = json(&["modes", "--format", "json"]);
+    let undamped = v["undamped"].as_array().unwrap();
+    assert_eq!(undamped.len(), 9);
+    let f: Vec<f64> = undamped
+        .iter()
+        .map(|m| m["frequency_hz"].as_f64().unwrap())
+        .collect();
+    assert!(f.windows(2).all(|w| w[0] <= w[1]), "sorted by frequency");
+    assert_eq!(undamped[0]["shape"].as_object().unwrap().len(), 9);
+    assert!(undamped[0]["shape"]["head"].is_number());
+    let damped = v["damped"].as_array().unwrap();
+    // Each complex pair once, each real pole alone: 2·pairs + reals = 18 poles.
+    let pairs = damped
+        .iter()
+        .filter(|d| d["damped_frequency_hz"].as_f64().unwrap() > 0.0)
+        .count();
+    assert_eq!(2 * pairs + (damped.len() - pairs), 18);
+    for d in damped {
+        let (wn, z, wd) = (
+            d["natural_frequency_hz"].as_f64().unwrap(),
+            d["damping_ratio"].as_f64().unwrap(),
+            d["damped_frequency_hz"].as_f64().unwrap(),
+        );
+        // f_d = f_n sqrt(1 − ζ²), and ζ = 1 for a real pole.
+        assert!(
+            (wd - wn * (1.0 - z * z).max(0.0).sqrt()).abs() <= 1e-9 * wn,
+            "{d}"
+        );
+    }
+}
+
+#[test]
+fn compare_peaks_agree_with_rank_head_peak() {
+    let c = json(&[
+        "compare", "--fmin", "0.5", "--fmax", "80", "--format", "json",
+    ]);
+    let r = json(&["rank", "--objective", "head-peak", "--format", "json"]);
+    for row in c.as_array().unwrap() {
+        let id = row["id"].as_str().unwrap();
+        let ranked = r["ranking"]
+            .as_array()
+            .unwrap()
+            .iter()
+            .find(|x| x["id"] == id)
+            .unwrap()
+            .clone();
+        let (a, b) = (
+            row["peak_magnitude"].as_f64().unwrap(),
+            ranked["objectives"]["head-peak"].as_f64().unwrap(),
+        );
+        // Both refine the sampled peak with exact solves, from different grids.
+        assert!((a / b - 1.0).abs() < 1e-9, "{id}: compare {a} vs rank {b}");
+    }
+}
