@@ -21,7 +21,7 @@ pub fn dominates(a: &[f64], b: &[f64]) -> bool {
 /// The Pareto rank (1-based) of every point.
 ///
 /// Two coordinates: O(N log N + N·R) for R fronts, by sorting and keeping each front's least
-/// second coordinate. More: O(M·N²) dominance counting.
+/// second coordinate. More: O(M·N²) by [`ranks_in_sorted_order`].
 pub fn pareto_ranks(points: &[Vec<f64>]) -> Vec<usize> {
     let n = points.len();
     if n == 0 {
@@ -47,7 +47,51 @@ pub fn pareto_ranks(points: &[Vec<f64>]) -> Vec<usize> {
     if m == 2 {
         return two_objective_ranks(points);
     }
-    peel(points)
+    ranks_in_sorted_order(points)
+}
+
+/// Rank = 1 + the largest rank of any dominator. In lexicographic order every dominator of a
+/// point comes before it, so one pass over the sorted points settles every rank, each pair
+/// being compared once: O(M·N²) time, O(N) memory.
+fn ranks_in_sorted_order(points: &[Vec<f64>]) -> Vec<usize> {
+    let n = points.len();
+    let mut order: Vec<usize> = (0..n).collect();
+    order.sort_by(|&a, &b| {
+        points[a]
+            .iter()
+            .zip(&points[b])
+            .map(|(x, y)| x.total_cmp(y))
+            .find(|o| o.is_ne())
+            .unwrap_or(std::cmp::Ordering::Equal)
+    });
+    let mut rank_in_order = vec![0usize; n];
+    for k in 0..n {
+        let p = &points[order[k]];
+        let earlier = &rank_in_order[..k];
+        let best = |j: usize| {
+            if dominates(&points[order[j]], p) {
+                earlier[j]
+            } else {
+                0
+            }
+        };
+        rank_in_order[k] = 1 + if k > 4096 {
+            use rayon::prelude::*;
+            (0..k)
+                .into_par_iter()
+                .with_min_len(2048)
+                .map(best)
+                .max()
+                .unwrap_or(0)
+        } else {
+            (0..k).map(best).max().unwrap_or(0)
+        };
+    }
+    let mut ranks = vec![0; n];
+    for (k, &i) in order.iter().enumerate() {
+        ranks[i] = rank_in_order[k];
+    }
+    ranks
 }
 
 fn two_objective_ranks(points: &[Vec<f64>]) -> Vec<usize> {
@@ -82,7 +126,8 @@ fn two_objective_ranks(points: &[Vec<f64>]) -> Vec<usize> {
     ranks
 }
 
-/// Peeling by dominance counts: the general method, and the reference for the 2-D one.
+/// Peeling: remove the non-dominated set, repeat. The textbook definition, kept as a reference
+/// for the tests (O(R·M·N²) for R fronts).
 pub fn peel(points: &[Vec<f64>]) -> Vec<usize> {
     let n = points.len();
     let mut ranks = vec![0; n];
@@ -149,6 +194,22 @@ mod tests {
                 assert_eq!(pareto_ranks(&p), by_definition(&p), "seed {seed}, m {m}");
                 assert_eq!(peel(&p), by_definition(&p), "peel, seed {seed}, m {m}");
             }
+        }
+    }
+
+    #[test]
+    fn large_three_objective_catalogues_satisfy_the_definition() {
+        // Large enough for the parallel inner loop; checked against the definition directly.
+        let p = random_points(77, 6000, 3, 400);
+        let ranks = pareto_ranks(&p);
+        for i in 0..p.len() {
+            let expected = 1
+                + (0..p.len())
+                    .filter(|&j| dominates(&p[j], &p[i]))
+                    .map(|j| ranks[j])
+                    .max()
+                    .unwrap_or(0);
+            assert_eq!(ranks[i], expected, "point {i}");
         }
     }
 
