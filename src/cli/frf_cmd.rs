@@ -238,12 +238,12 @@ pub fn run(a: &FrfArgs) -> Result<String, CliError> {
             "the frequency response",
         )?;
     }
-    let magnitude_unit = match (excitation, quantity) {
-        (Excitation::Ground, _) => "",
-        (_, _) if reference.is_some() => "",
-        (_, Quantity::Displacement) => "_m_per_n",
-        (_, Quantity::Velocity) => "_m_s_per_n",
-        (_, Quantity::Acceleration) => "_m_s2_per_n",
+    // Ratios (ground input, or one DOF over another) carry no unit; receptances are per newton.
+    let magnitude_unit = match (excitation, reference, quantity) {
+        (Excitation::Ground, _, _) | (_, Some(_), _) => "",
+        (_, None, Quantity::Displacement) => "_m_per_n",
+        (_, None, Quantity::Velocity) => "_m_s_per_n",
+        (_, None, Quantity::Acceleration) => "_m_s2_per_n",
     };
     let amp_unit = quantity.unit().replace('/', "_");
     let column = |s: &Series| match &s.relative_to {
