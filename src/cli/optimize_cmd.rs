@@ -44,8 +44,8 @@ pub struct SearchArgs {
         value_name = "MIN..MAX"
     )]
     pub damping: String,
-    /// Constraint on any objective, repeatable: `cushion-travel<=2mm`, `static-sag<=10mm`,
-    /// `head-peak<=4`, `head-weighted<=0.35` (m/s2).
+    /// Constraint on any objective, repeatable (quote it for the shell):
+    /// 'cushion-travel<=2mm', 'static-sag<=10mm', 'head-peak<=4', 'head-weighted<=0.35' (m/s2).
     #[arg(long = "constraint", value_name = "NAME<=VALUE")]
     pub constraints: Vec<String>,
     /// Points per side of the global grid that seeds the local searches.
