@@ -22,9 +22,13 @@ fn main() -> ExitCode {
         }
     };
     match cli::run(args) {
-        Ok(text) => {
+        Ok(pieces) => {
             let mut out = std::io::stdout().lock();
-            match out.write_all(text.as_bytes()).and_then(|_| out.flush()) {
+            let written = pieces
+                .iter()
+                .try_for_each(|p| out.write_all(p.as_bytes()))
+                .and_then(|_| out.flush());
+            match written {
                 Ok(()) => ExitCode::SUCCESS,
                 // A closed pipe (`| head`) is not an error worth a message.
                 Err(e) if e.kind() == std::io::ErrorKind::BrokenPipe => ExitCode::SUCCESS,

@@ -149,7 +149,8 @@ struct Series {
     amplitude: Option<Vec<f64>>,
 }
 
-pub fn run(a: &FrfArgs) -> Result<String, CliError> {
+/// The output comes in pieces, written in order (see [`output::numeric_csv`]).
+pub fn run(a: &FrfArgs) -> Result<Vec<String>, CliError> {
     let loaded = a.model.load()?;
     let model = &loaded.model;
     let excitation = parse_input(model, &a.input)?;
@@ -277,7 +278,9 @@ pub fn run(a: &FrfArgs) -> Result<String, CliError> {
                     .collect(),
                 frequency_hz,
             };
-            Ok(serde_json::to_string(&doc).map_err(|e| CliError::Failure(e.to_string()))? + "\n")
+            Ok(vec![
+                serde_json::to_string(&doc).map_err(|e| CliError::Failure(e.to_string()))? + "\n",
+            ])
         }
         fmt => {
             let mut header = vec!["frequency_hz".to_string()];
@@ -330,7 +333,7 @@ pub fn run(a: &FrfArgs) -> Result<String, CliError> {
                         human(frequency_hz[i])
                     ));
                 }
-                Ok(text + &output::table(&header, &rows))
+                Ok(vec![text + &output::table(&header, &rows)])
             }
         }
     }

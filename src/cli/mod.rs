@@ -199,9 +199,10 @@ pub fn resolve_dof(model: &Model, id: &str, flag: &str) -> Result<usize, CliErro
     })
 }
 
-pub fn run(cli: Cli) -> Result<String, CliError> {
-    match cli.command {
-        Command::Frf(a) => frf_cmd::run(&a),
+/// Runs a command; its output comes as pieces to be written in order.
+pub fn run(cli: Cli) -> Result<Vec<String>, CliError> {
+    let text = match cli.command {
+        Command::Frf(a) => return frf_cmd::run(&a),
         Command::Modes(a) => modes_cmd::run(&a),
         Command::Cushions(a) => catalog_cmd::run_cushions(&a),
         Command::Models(a) => catalog_cmd::run_models(&a),
@@ -211,7 +212,8 @@ pub fn run(cli: Cli) -> Result<String, CliError> {
         Command::Whatif(a) => whatif_cmd::run(&a),
         Command::Plot(a) => plot_cmd::run(&a),
         Command::Report(a) => report_cmd::run(&a),
-    }
+    }?;
+    Ok(vec![text])
 }
 
 /// The `--format` option shared by all commands.

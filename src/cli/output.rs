@@ -66,35 +66,28 @@ pub fn csv(header: &[String], rows: &[Vec<String>]) -> String {
 }
 
 /// CSV of numeric columns (`columns[k][i]` is column k of row i), formatted in parallel with
-/// zmij's shortest round-trip representation. This is the hot path of a 100 000-point `frf`: one
-/// buffer per chunk of rows instead of one string per number.
-pub fn numeric_csv(header: &[String], columns: &[&[f64]]) -> String {
+/// zmij's shortest round-trip representation, as pieces to be written in order. This is the hot
+/// path of a 100 000-point `frf`: one buffer per chunk of rows instead of one string per number,
+/// and no final copy into one string.
+pub fn numeric_csv(header: &[String], columns: &[&[f64]]) -> Vec<String> {
     use rayon::prelude::*;
     let rows = columns.first().map_or(0, |c| c.len());
-    let mut out = csv(header, &[]);
-    let chunks: Vec<String> = (0..rows)
-        .into_par_iter()
-        .chunks(4096)
-        .map(|chunk| {
-            let mut s = String::with_capacity(chunk.len() * columns.len() * 24);
-            let mut buffer = zmij::Buffer::new();
-            for i in chunk {
-                for (k, column) in columns.iter().enumerate() {
-                    if k > 0 {
-                        s.push(',');
-                    }
-                    s.push_str(buffer.format(column[i]));
+    let mut pieces = vec![csv(header, &[])];
+    pieces.par_extend((0..rows).into_par_iter().chunks(4096).map(|chunk| {
+        let mut s = String::with_capacity(chunk.len() * columns.len() * 24);
+        let mut buffer = zmij::Buffer::new();
+        for i in chunk {
+            for (k, column) in columns.iter().enumerate() {
+                if k > 0 {
+                    s.push(',');
                 }
-                s.push('\n');
+                s.push_str(buffer.format(column[i]));
             }
-            s
-        })
-        .collect();
-    out.reserve(chunks.iter().map(String::len).sum());
-    for c in chunks {
-        out.push_str(&c);
-    }
-    out
+            s.push('\n');
+        }
+        s
+    }));
+    pieces
 }
 
 /// Refuses to print a non-finite number: every number printed must be defensible.
