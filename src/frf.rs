@@ -72,6 +72,9 @@ pub enum Method {
     Modal,
 }
 
+/// The most frequencies one grid may hold (about 1 GB of responses and text at the limit).
+pub const MAX_POINTS: usize = 10_000_000;
+
 /// `points` frequencies from `fmin_hz` to `fmax_hz` inclusive.
 pub fn frequency_grid(
     fmin_hz: f64,
@@ -94,6 +97,13 @@ pub fn frequency_grid(
             format!("the band is empty or reversed: --fmin {fmin_hz} Hz, --fmax {fmax_hz} Hz"),
             "--fmax",
             "give --fmax greater than --fmin",
+        ));
+    }
+    if points > MAX_POINTS {
+        return Err(bad(
+            format!("{points} points are more than cushionopt computes in one run ({MAX_POINTS})"),
+            "--points",
+            "ask for fewer points, or split the band into several runs",
         ));
     }
     if points < 2 {

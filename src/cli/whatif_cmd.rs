@@ -199,8 +199,8 @@ fn parse_sweep(spec: &str) -> Result<(String, Vec<String>, Vec<f64>), CliError> 
         .trim()
         .parse()
         .map_err(|_| bad("N is not a whole number"))?;
-    if n < 2 {
-        return Err(bad("N must be at least 2"));
+    if !(2..=10_000).contains(&n) {
+        return Err(bad("N must be from 2 to 10000"));
     }
     let (lo, hi) = range.split_once("..").ok_or_else(|| bad("no `MIN..MAX`"))?;
     let (lo, hi): (f64, f64) = (
