@@ -222,7 +222,7 @@ pub fn render(r: &ReportInputs) -> String {
         .iter()
         .enumerate()
         .map(|(i, l)| {
-            let id = if i == r.model.cushion_link {
+            let id = if i == r.model.cushion_link && l.id != "cushion" {
                 format!("{} (cushion)", l.id)
             } else {
                 l.id.clone()
