@@ -39,7 +39,8 @@
 //! with the seed, stream = the ISO segment's index along the path. The i-th phase is always the
 //! i-th number drawn (53-bit mantissa of one 64-bit output), so a seed gives the same phases on
 //! every machine; the heights agree to rounding. The sum is evaluated by an inverse FFT on a
-//! power-of-two grid at least as fine as [`Realisation::max_spacing_m`], and shifted to start
+//! power-of-two grid at least as fine as [`Realisation::max_spacing_m`] (pruned to the band's
+//! harmonics, [`real_inverse_dft_of_low_band`]), and shifted to start
 //! (and, being periodic over ℓ, to end) at the current level. Its one-sided PSD is the class's at
 //! every harmonic in the band (tests/timedomain.rs checks a Welch estimate against it).
 //!
@@ -472,6 +473,7 @@ impl Profile {
                     );
                     iso_index += 1;
                     let n = z.len() - 1;
+                    points.reserve(n);
                     for (j, zj) in z.iter().enumerate().skip(1) {
                         points.push((x0 + length_m * j as f64 / n as f64, z0 + zj));
                     }
@@ -526,19 +528,124 @@ pub fn iso8608_realisation(
     let n = needed.next_power_of_two();
     let mut rng = ChaCha8Rng::seed_from_u64(seed);
     rng.set_stream(stream);
-    let mut spectrum = vec![Complex64::default(); n];
-    for (i, slot) in spectrum.iter_mut().enumerate().take(i_hi + 1).skip(1) {
+    // Only the harmonics up to i_hi are non-zero: the transform is pruned to them.
+    let mut spectrum = vec![Complex64::default(); i_hi + 1];
+    for (i, slot) in spectrum.iter_mut().enumerate().skip(1) {
         let phase = 2.0 * PI * uniform(&mut rng);
         if i >= i_lo {
             let amplitude = (2.0 * class.spatial_psd_m3(i as f64 * dn) * dn).sqrt();
             *slot = Complex64::from_polar(amplitude, phase);
         }
     }
-    inverse_fft(&mut spectrum);
-    let z0 = spectrum[0].re;
-    let mut z: Vec<f64> = spectrum.iter().map(|c| c.re - z0).collect();
+    let mut z = real_inverse_dft_of_low_band(&spectrum, n);
+    let z0 = z[0];
+    for v in &mut z {
+        *v -= z0;
+    }
     z.push(0.0);
     z
+}
+
+/// z_j = Re Σ_{k<m} X_k e^{+2πi jk/N} for j < N: the real part of the unnormalised inverse DFT
+/// of length N (a power of two) of a spectrum `low` = X_0 … X_{m−1} that is zero above bin m − 1,
+/// the ISO 8608 realisation's case (harmonics up to 80 cycles/m on a grid of 2000 points/m).
+///
+/// Pruned to the band: with P ≥ m a power of two and Q = N/P, write j = Qa + b (a < P, b < Q);
+/// then e^{2πi jk/N} = e^{2πi ak/P} e^{2πi bk/N}, so for each b the outputs z_{Qa+b} are the
+/// real part of an inverse DFT of length P of X_k w^{bk} (w = e^{2πi/N}). The real part of an
+/// inverse DFT of Y is the inverse DFT of the Hermitian G_k = (Y_k + conj Y_{−k mod P})/2, which
+/// is real, so two values of b share one complex transform (G_b + i G_{b+1}, real and imaginary
+/// parts). That is Q/2 transforms of length P, each in cache and on its own thread, instead of
+/// one of length N: N log₂P butterflies halved, against N log₂N. Each transform is the plain
+/// radix-2 loop on one thread, so the result is the same bit for bit on any number of threads.
+/// It agrees with the real part of [`inverse_fft`] of the zero-padded spectrum to rounding
+/// (the tests hold it to 1e-13 of the largest |z|).
+pub fn real_inverse_dft_of_low_band(low: &[Complex64], n: usize) -> Vec<f64> {
+    use rayon::prelude::*;
+    assert!(
+        n.is_power_of_two() && n >= 4,
+        "N must be a power of two ≥ 4"
+    );
+    let p = low.len().next_power_of_two().max(2);
+    assert!(p <= n / 2, "the band must fill at most half the transform");
+    let q = n / p;
+    // e^{2πi m/N} for 0 ≤ m < N as the product of a coarse and a fine table (2√N sines).
+    let fine_bits = n.trailing_zeros().div_ceil(2);
+    let fine_len = 1usize << fine_bits;
+    let fine: Vec<Complex64> = (0..fine_len)
+        .map(|m| Complex64::from_polar(1.0, 2.0 * PI * m as f64 / n as f64))
+        .collect();
+    let coarse: Vec<Complex64> = (0..n / fine_len)
+        .map(|m| Complex64::from_polar(1.0, 2.0 * PI * (m * fine_len) as f64 / n as f64))
+        .collect();
+    let w = |m: usize| {
+        let m = m & (n - 1);
+        coarse[m >> fine_bits] * fine[m & (fine_len - 1)]
+    };
+    let twiddles: Vec<Complex64> = (0..p / 2)
+        .map(|k| Complex64::from_polar(1.0, 2.0 * PI * k as f64 / p as f64))
+        .collect();
+    let pairs: Vec<Vec<Complex64>> = (0..q / 2)
+        .into_par_iter()
+        .map(|c| {
+            let (b0, b1) = (2 * c, 2 * c + 1);
+            let mut data: Vec<Complex64> = (0..p)
+                .map(|k| {
+                    let minus = (p - k) & (p - 1);
+                    // Y_b,k = X_k w^{bk}: zero above the band, so only k < m counts.
+                    let y = |b: usize, k: usize| {
+                        if k < low.len() {
+                            low[k] * w(b * k)
+                        } else {
+                            Complex64::default()
+                        }
+                    };
+                    let g0 = (y(b0, k) + y(b0, minus).conj()) * 0.5;
+                    let g1 = (y(b1, k) + y(b1, minus).conj()) * 0.5;
+                    g0 + Complex64::i() * g1
+                })
+                .collect();
+            inverse_fft_serial(&mut data, &twiddles);
+            data
+        })
+        .collect();
+    let mut z = Vec::with_capacity(n + 1);
+    z.resize(n, 0.0);
+    z.par_chunks_mut(q * 1024).enumerate().for_each(|(i, out)| {
+        for (row, a) in out.chunks_mut(q).zip(i * 1024..) {
+            for (c, pair) in pairs.iter().enumerate() {
+                row[2 * c] = pair[a].re;
+                row[2 * c + 1] = pair[a].im;
+            }
+        }
+    });
+    z
+}
+
+/// The plain radix-2 inverse DFT on one thread, with `twiddles[k]` = e^{2πik/len} (k < len/2).
+fn inverse_fft_serial(data: &mut [Complex64], twiddles: &[Complex64]) {
+    let n = data.len();
+    let bits = n.trailing_zeros();
+    for i in 0..n {
+        let j = i.reverse_bits() >> (usize::BITS - bits);
+        if j > i {
+            data.swap(i, j);
+        }
+    }
+    let mut len = 2;
+    while len <= n {
+        let half = len / 2;
+        let stride = n / len;
+        for chunk in data.chunks_exact_mut(len) {
+            let (lo, hi) = chunk.split_at_mut(half);
+            for (k, (l, h)) in lo.iter_mut().zip(hi.iter_mut()).enumerate() {
+                let t = *h * twiddles[k * stride];
+                *h = *l - t;
+                *l += t;
+            }
+        }
+        len *= 2;
+    }
 }
 
 /// In-place unnormalised inverse DFT, x_j = Σ_k X_k e^{+2πi jk/N}, N a power of two
@@ -669,6 +776,69 @@ mod tests {
                 })
                 .sum();
             assert!((direct - yj).norm() < 1e-12, "{j}: {direct} vs {yj}");
+        }
+    }
+
+    /// The real part of the full-length transform of the zero-padded spectrum.
+    fn reference_real_inverse(low: &[Complex64], n: usize) -> Vec<f64> {
+        let mut full = vec![Complex64::default(); n];
+        full[..low.len()].copy_from_slice(low);
+        inverse_fft(&mut full);
+        full.iter().map(|c| c.re).collect()
+    }
+
+    #[test]
+    fn the_pruned_real_transform_is_the_full_one_to_rounding() {
+        // Band widths from 1 bin to half the transform, powers of two and not, and the bench's
+        // case (40 000 harmonics on 2^20 points). Rounding: each output is a sum of m terms
+        // through log₂N butterflies, about log₂N · ε · Σ|X_k| apart; 1e-13 of the largest |z|
+        // is a few hundred ε and far below any signal difference (a changed bin moves z by
+        // |X_k|, 1e-3 of it at least).
+        for (m, bits) in [
+            (1, 2),
+            (2, 2),
+            (3, 4),
+            (5, 6),
+            (64, 7),
+            (100, 10),
+            (513, 12),
+            (40_000, 20),
+        ] {
+            let n = 1usize << bits;
+            let low: Vec<Complex64> = (0..m)
+                .map(|k| Complex64::new((k as f64 * 0.37).sin(), (k as f64 * 1.3).cos()))
+                .collect();
+            let fast = real_inverse_dft_of_low_band(&low, n);
+            let reference = reference_real_inverse(&low, n);
+            assert_eq!(fast.len(), n);
+            let scale = reference.iter().fold(0.0f64, |a, v| a.max(v.abs()));
+            let worst = fast
+                .iter()
+                .zip(&reference)
+                .fold(0.0f64, |a, (x, y)| a.max((x - y).abs()));
+            assert!(
+                worst <= 1e-13 * scale,
+                "m = {m}, N = 2^{bits}: {worst:e} of {scale:e}"
+            );
+        }
+    }
+
+    #[test]
+    fn the_pruned_real_transform_matches_the_direct_sum() {
+        let (m, n) = (7, 32);
+        let low: Vec<Complex64> = (0..m)
+            .map(|k| Complex64::new(1.0 / (k as f64 + 1.0), (k as f64 * 0.9).cos()))
+            .collect();
+        let fast = real_inverse_dft_of_low_band(&low, n);
+        for (j, z) in fast.iter().enumerate() {
+            let direct: f64 = low
+                .iter()
+                .enumerate()
+                .map(|(k, x)| {
+                    (x * Complex64::from_polar(1.0, 2.0 * PI * (j * k) as f64 / n as f64)).re
+                })
+                .sum();
+            assert!((direct - z).abs() < 1e-13, "{j}: {direct} vs {z}");
         }
     }
 
