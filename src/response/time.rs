@@ -147,6 +147,204 @@ pub struct TimeIntegrator {
     modal: Option<Modal>,
 }
 
+/// The modal coordinates in the hot loop's layout: real poles, then the pairs' real and
+/// imaginary parts.
+#[derive(Debug, Clone)]
+struct ModalState {
+    re: Vec<f64>,
+    pr: Vec<f64>,
+    pi: Vec<f64>,
+}
+
+/// Records at least this long are integrated in two halves at once ([`HotLoop::run`]).
+const SPLIT_MIN_SAMPLES: usize = 1 << 16;
+/// Samples per task of the free response added to the second half.
+const FREE_CHUNK: usize = 1 << 14;
+
+/// The modal recurrences of one run, in flat arrays (tables `[group][mode]`).
+struct HotLoop<'a> {
+    nr: usize,
+    nc: usize,
+    decay_re: &'a [f64],
+    now_re: &'a [f64],
+    next_re: &'a [f64],
+    decay_r: &'a [f64],
+    decay_i: &'a [f64],
+    now_r: &'a [f64],
+    now_i: &'a [f64],
+    next_r: &'a [f64],
+    next_i: &'a [f64],
+    /// `[output][mode]`: the output's coefficients (for the pairs, Re and −Im).
+    coeff_re: &'a [Vec<f64>],
+    coeff_cr: &'a [Vec<f64>],
+    coeff_ci: &'a [Vec<f64>],
+    /// The distinct ground inputs, each `samples` long.
+    signals: &'a [&'a [f64]],
+    samples: usize,
+}
+
+impl HotLoop<'_> {
+    fn output(&self, j: usize, s: &ModalState) -> f64 {
+        dot(&self.coeff_re[j], &s.re)
+            + (dot(&self.coeff_cr[j], &s.pr) + dot(&self.coeff_ci[j], &s.pi))
+    }
+
+    /// η ← e^{λh} η, the free part of a step.
+    fn decay(&self, s: &mut ModalState) {
+        for (e, d) in s.re[..self.nr].iter_mut().zip(&self.decay_re[..self.nr]) {
+            *e *= d;
+        }
+        let (pr, pi) = (&mut s.pr[..self.nc], &mut s.pi[..self.nc]);
+        let (dr, di) = (&self.decay_r[..self.nc], &self.decay_i[..self.nc]);
+        for i in 0..self.nc {
+            let (a, b) = (pr[i], pi[i]);
+            pr[i] = dr[i] * a - di[i] * b;
+            pi[i] = dr[i] * b + di[i] * a;
+        }
+    }
+
+    /// The step from sample k to k + 1.
+    fn step(&self, s: &mut ModalState, k: usize) {
+        let (nr, nc) = (self.nr, self.nc);
+        self.decay(s);
+        for (g, signal) in self.signals.iter().enumerate() {
+            let (u0, u1) = (signal[k], signal[k + 1]);
+            let (now, next) = (&self.now_re[g * nr..][..nr], &self.next_re[g * nr..][..nr]);
+            for ((e, a), b) in s.re[..nr].iter_mut().zip(now).zip(next) {
+                *e += a * u0 + b * u1;
+            }
+            let (nr_, ni_) = (&self.now_r[g * nc..][..nc], &self.now_i[g * nc..][..nc]);
+            let (xr_, xi_) = (&self.next_r[g * nc..][..nc], &self.next_i[g * nc..][..nc]);
+            let (pr, pi) = (&mut s.pr[..nc], &mut s.pi[..nc]);
+            for i in 0..nc {
+                pr[i] += nr_[i] * u0 + xr_[i] * u1;
+                pi[i] += ni_[i] * u0 + xi_[i] * u1;
+            }
+        }
+    }
+
+    /// The outputs at samples k0 … k0 + len − 1 into `out[j]` (plus `direct(j, k)`), from the
+    /// state `s` at k0; returns the state at k0 + len (or at the last sample).
+    fn forced(
+        &self,
+        k0: usize,
+        len: usize,
+        mut s: ModalState,
+        out: &mut [&mut [f64]],
+        direct: &(dyn Fn(usize, usize) -> f64 + Sync),
+    ) -> ModalState {
+        for i in 0..len {
+            let k = k0 + i;
+            for (j, o) in out.iter_mut().enumerate() {
+                o[i] = self.output(j, &s) + direct(j, k);
+            }
+            if k + 1 == self.samples {
+                break;
+            }
+            self.step(&mut s, k);
+        }
+        s
+    }
+
+    /// Adds to `out[j]` the free response from the state `s` over `len` samples.
+    fn free(&self, len: usize, mut s: ModalState, out: &mut [&mut [f64]]) {
+        for i in 0..len {
+            for (j, o) in out.iter_mut().enumerate() {
+                o[i] += self.output(j, &s);
+            }
+            self.decay(&mut s);
+        }
+    }
+
+    /// e^{λhm} η: the free response m steps on.
+    fn advanced(&self, s: &ModalState, m: usize) -> ModalState {
+        let mut out = s.clone();
+        for (e, d) in out.re.iter_mut().zip(self.decay_re) {
+            *e *= d.powi(m as i32);
+        }
+        for i in 0..self.nc {
+            let d = Complex64::new(self.decay_r[i], self.decay_i[i]).powu(m as u32);
+            let e = d * Complex64::new(s.pr[i], s.pi[i]);
+            out.pr[i] = e.re;
+            out.pi[i] = e.im;
+        }
+        out
+    }
+
+    /// Every output at every sample from `start`. A long record is integrated as two halves at
+    /// once, the second from rest, and then the free response of the true state at the
+    /// half-way sample (e^{λh(k−m)} η_m per mode, the first half's end) is added to the second
+    /// half, in chunks on all threads: the recurrences are linear, so this is the sequential
+    /// result to rounding (tests/simspeed.rs holds it to 1e-12). The split is fixed by the
+    /// record's length, never by the number of threads, so a result is the same on any machine.
+    fn run(
+        &self,
+        start: ModalState,
+        direct: &(dyn Fn(usize, usize) -> f64 + Sync),
+        outputs: usize,
+    ) -> Vec<Vec<f64>> {
+        use rayon::prelude::*;
+        let n = self.samples;
+        let mut result: Vec<Vec<f64>> = (0..outputs).map(|_| vec![0.0; n]).collect();
+        if outputs == 0 {
+            return result;
+        }
+        if n < SPLIT_MIN_SAMPLES {
+            let mut out: Vec<&mut [f64]> = result.iter_mut().map(|o| o.as_mut_slice()).collect();
+            self.forced(0, n, start, &mut out, direct);
+            return result;
+        }
+        let half = n / 2;
+        let (mut first, mut second): (Vec<&mut [f64]>, Vec<&mut [f64]>) =
+            result.iter_mut().map(|o| o.split_at_mut(half)).unzip();
+        let zero = ModalState {
+            re: vec![0.0; self.nr],
+            pr: vec![0.0; self.nc],
+            pi: vec![0.0; self.nc],
+        };
+        let (at_half, _) = rayon::join(
+            || self.forced(0, half, start, &mut first, direct),
+            || self.forced(half, n - half, zero, &mut second, direct),
+        );
+        // The second half's free response, chunk by chunk from e^{λh·offset} η_m.
+        let mut chunks: Vec<Vec<&mut [f64]>> = Vec::new();
+        for o in second.iter_mut() {
+            for (c, piece) in o.chunks_mut(FREE_CHUNK).enumerate() {
+                if chunks.len() <= c {
+                    chunks.push(Vec::new());
+                }
+                chunks[c].push(piece);
+            }
+        }
+        chunks.par_iter_mut().enumerate().for_each(|(c, out)| {
+            let len = out[0].len();
+            self.free(len, self.advanced(&at_half, c * FREE_CHUNK), out);
+        });
+        result
+    }
+}
+
+/// Σ a_i b_i over the shorter of two slices, in four interleaved partial sums (so the additions
+/// of one output are not one chain of dependent adds; the order is fixed, so the result is the
+/// same on every run).
+fn dot(a: &[f64], b: &[f64]) -> f64 {
+    let n = a.len().min(b.len());
+    let (a, b) = (&a[..n], &b[..n]);
+    let mut acc = [0.0f64; 4];
+    let mut chunks = a.chunks_exact(4).zip(b.chunks_exact(4));
+    for (x, y) in &mut chunks {
+        for l in 0..4 {
+            acc[l] += x[l] * y[l];
+        }
+    }
+    let tail: f64 = a[n - n % 4..]
+        .iter()
+        .zip(&b[n - n % 4..])
+        .map(|(x, y)| x * y)
+        .sum();
+    (acc[0] + acc[1]) + (acc[2] + acc[3]) + tail
+}
+
 /// (e^z − 1)/z and (e^z − 1 − z)/z², by their series near z = 0.
 fn hold_factors(z: Complex64) -> (Complex64, Complex64) {
     if z.norm() < 0.5 {
@@ -497,71 +695,75 @@ impl TimeIntegrator {
                     out
                 };
                 // Real poles in real arithmetic (their shapes and coordinates are real), pairs
-                // in complex: the hot loop is a few multiply-adds per mode and sample.
+                // in complex with real and imaginary parts apart: the hot loop is a few
+                // multiply-adds per mode and sample over contiguous arrays, the modes of one
+                // sample independent of each other (so the compiler vectorises across them).
+                // Tables are laid out [group][mode].
                 let (real, pairs): (Vec<usize>, Vec<usize>) =
                     (0..eta.len()).partition(|&r| m.lambda[r].im == 0.0);
-                let mut eta_re: Vec<f64> = real.iter().map(|&r| eta[r].re).collect();
+                let (nr, nc) = (real.len(), pairs.len());
+                let eta_re: Vec<f64> = real.iter().map(|&r| eta[r].re).collect();
                 let decay_re: Vec<f64> = real.iter().map(|&r| m.decay[r].re).collect();
-                let now_re: Vec<f64> = real
-                    .iter()
-                    .flat_map(|&r| merged(&m.now, r).into_iter().map(|z| z.re))
-                    .collect();
-                let next_re: Vec<f64> = real
-                    .iter()
-                    .flat_map(|&r| merged(&m.next, r).into_iter().map(|z| z.re))
-                    .collect();
-                let mut eta_c: Vec<Complex64> = pairs.iter().map(|&r| eta[r]).collect();
-                let decay_c: Vec<Complex64> = pairs.iter().map(|&r| m.decay[r]).collect();
-                let now_c: Vec<Complex64> = pairs.iter().flat_map(|&r| merged(&m.now, r)).collect();
-                let next_c: Vec<Complex64> =
-                    pairs.iter().flat_map(|&r| merged(&m.next, r)).collect();
+                let by_group = |table: &Vec<Vec<Complex64>>, modes: &[usize]| -> Vec<Complex64> {
+                    let per_mode: Vec<Vec<Complex64>> =
+                        modes.iter().map(|&r| merged(table, r)).collect();
+                    (0..groups)
+                        .flat_map(|g| per_mode.iter().map(move |row| row[g]))
+                        .collect()
+                };
+                let now_re: Vec<f64> = by_group(&m.now, &real).iter().map(|z| z.re).collect();
+                let next_re: Vec<f64> = by_group(&m.next, &real).iter().map(|z| z.re).collect();
+                let pr: Vec<f64> = pairs.iter().map(|&r| eta[r].re).collect();
+                let pi: Vec<f64> = pairs.iter().map(|&r| eta[r].im).collect();
+                let decay_r: Vec<f64> = pairs.iter().map(|&r| m.decay[r].re).collect();
+                let decay_i: Vec<f64> = pairs.iter().map(|&r| m.decay[r].im).collect();
+                let now_c = by_group(&m.now, &pairs);
+                let next_c = by_group(&m.next, &pairs);
+                let (now_r, now_i): (Vec<f64>, Vec<f64>) =
+                    now_c.iter().map(|z| (z.re, z.im)).unzip();
+                let (next_r, next_i): (Vec<f64>, Vec<f64>) =
+                    next_c.iter().map(|z| (z.re, z.im)).unzip();
                 let coeff_re: Vec<Vec<f64>> = coeff
                     .iter()
                     .map(|c| real.iter().map(|&r| c[r].re).collect())
                     .collect();
-                let coeff_c: Vec<Vec<Complex64>> = coeff
+                // Re(c η) = c.re η.re − c.im η.im.
+                let coeff_cr: Vec<Vec<f64>> = coeff
                     .iter()
-                    .map(|c| pairs.iter().map(|&r| c[r]).collect())
+                    .map(|c| pairs.iter().map(|&r| c[r].re).collect())
+                    .collect();
+                let coeff_ci: Vec<Vec<f64>> = coeff
+                    .iter()
+                    .map(|c| pairs.iter().map(|&r| -c[r].im).collect())
                     .collect();
                 let signals: Vec<&[f64]> = distinct.iter().map(|&d| ground.samples[d]).collect();
-                let mut u_now = vec![0.0; groups];
-                let mut u_next = vec![0.0; groups];
-                for k in 0..samples {
-                    for (j, out) in result.iter_mut().enumerate() {
-                        let mut value: f64 =
-                            coeff_re[j].iter().zip(&eta_re).map(|(c, e)| c * e).sum();
-                        for (c, e) in coeff_c[j].iter().zip(&eta_c) {
-                            value += c.re * e.re - c.im * e.im;
-                        }
-                        if grounded[j] {
-                            value += ground_acceleration(outputs[j], k);
-                        }
-                        out.push(value);
+                let hot = HotLoop {
+                    nr,
+                    nc,
+                    decay_re: &decay_re,
+                    now_re: &now_re,
+                    next_re: &next_re,
+                    decay_r: &decay_r,
+                    decay_i: &decay_i,
+                    now_r: &now_r,
+                    now_i: &now_i,
+                    next_r: &next_r,
+                    next_i: &next_i,
+                    coeff_re: &coeff_re,
+                    coeff_cr: &coeff_cr,
+                    coeff_ci: &coeff_ci,
+                    signals: &signals,
+                    samples,
+                };
+                let start = ModalState { re: eta_re, pr, pi };
+                let direct = |j: usize, k: usize| {
+                    if grounded[j] {
+                        ground_acceleration(outputs[j], k)
+                    } else {
+                        0.0
                     }
-                    if k + 1 == samples {
-                        break;
-                    }
-                    for (gi, s) in signals.iter().enumerate() {
-                        u_now[gi] = s[k];
-                        u_next[gi] = s[k + 1];
-                    }
-                    for (i, e) in eta_re.iter_mut().enumerate() {
-                        let mut v = decay_re[i] * *e;
-                        for gi in 0..groups {
-                            v += now_re[i * groups + gi] * u_now[gi]
-                                + next_re[i * groups + gi] * u_next[gi];
-                        }
-                        *e = v;
-                    }
-                    for (i, e) in eta_c.iter_mut().enumerate() {
-                        let mut v = decay_c[i] * *e;
-                        for gi in 0..groups {
-                            v += now_c[i * groups + gi] * u_now[gi]
-                                + next_c[i * groups + gi] * u_next[gi];
-                        }
-                        *e = v;
-                    }
-                }
+                };
+                result = hot.run(start, &direct, outputs.len());
             }
             None => {
                 for (g, input) in self.system.ground_inputs.iter().enumerate() {
