@@ -126,24 +126,148 @@ pub fn csv(header: &[String], rows: &[Vec<String>]) -> String {
 /// path of a 100 000-point `frf`: one buffer per chunk of rows instead of one string per number,
 /// and no final copy into one string.
 pub fn numeric_csv(header: &[String], columns: &[&[f64]]) -> Vec<String> {
+    numeric_csv_with(header, columns, None)
+}
+
+/// [`numeric_csv`] for a record sampled at `sample_rate_hz` whose first column is the time of
+/// row k (k/fs to rounding): the same text, the time column formatted faster where it can be
+/// ([`SampleClock`]).
+pub fn numeric_csv_sampled(
+    header: &[String],
+    columns: &[&[f64]],
+    sample_rate_hz: f64,
+) -> Vec<String> {
+    numeric_csv_with(header, columns, SampleClock::new(sample_rate_hz))
+}
+
+fn numeric_csv_with(
+    header: &[String],
+    columns: &[&[f64]],
+    clock: Option<SampleClock>,
+) -> Vec<String> {
     use rayon::prelude::*;
+    const ROWS: usize = 8192;
     let rows = columns.first().map_or(0, |c| c.len());
     let mut pieces = vec![csv(header, &[])];
-    pieces.par_extend((0..rows).into_par_iter().chunks(4096).map(|chunk| {
-        let mut s = String::with_capacity(chunk.len() * columns.len() * 24);
+    pieces.par_extend((0..rows.div_ceil(ROWS)).into_par_iter().map(|chunk| {
+        let range = chunk * ROWS..((chunk + 1) * ROWS).min(rows);
+        let mut s = String::with_capacity(range.len() * columns.len() * 24);
         let mut buffer = zmij::Buffer::new();
-        for i in chunk {
+        let mut time = [0u8; 40];
+        for i in range {
             for (k, column) in columns.iter().enumerate() {
                 if k > 0 {
                     s.push(',');
                 }
-                s.push_str(buffer.format(column[i]));
+                let v = column[i];
+                match clock
+                    .as_ref()
+                    .filter(|_| k == 0)
+                    .and_then(|c| c.format(i, v, &mut time))
+                {
+                    Some(text) => s.push_str(text),
+                    None => s.push_str(buffer.format(v)),
+                }
             }
             s.push('\n');
         }
         s
     }));
     pieces
+}
+
+/// The times of a record sampled at a rate of 2^a·5^b Hz (2000 Hz, 1 kHz, 1024 Hz…) are exact
+/// decimals, k/fs = k·u/10^d with integer u: where the stored time is the double nearest to k/fs
+/// (as `(k as f64) / fs` is, division being correctly rounded), its shortest round-trip text
+/// is that decimal (at most 15 significant digits, so no shorter or nearer decimal lies within
+/// half an ulp), which integer arithmetic writes without a float-to-text conversion. Anything
+/// else (a time off the grid, outside zmij's fixed notation) is left to zmij.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct SampleClock {
+    rate_hz: f64,
+    /// Decimal places d and the units u of 10^−d per sample.
+    places: u32,
+    units_per_sample: u64,
+}
+
+impl SampleClock {
+    /// The clock of a rate, when its sample times are exact decimals (else None).
+    pub fn new(rate_hz: f64) -> Option<SampleClock> {
+        if !(rate_hz.is_finite() && rate_hz >= 1.0 && rate_hz <= 1e9 && rate_hz.fract() == 0.0) {
+            return None;
+        }
+        let mut f = rate_hz as u64;
+        let (mut twos, mut fives) = (0u32, 0u32);
+        while f % 2 == 0 {
+            f /= 2;
+            twos += 1;
+        }
+        while f % 5 == 0 {
+            f /= 5;
+            fives += 1;
+        }
+        if f != 1 {
+            return None;
+        }
+        let places = twos.max(fives);
+        let scale = 10u64.pow(places);
+        Some(SampleClock {
+            rate_hz,
+            places,
+            units_per_sample: scale / rate_hz as u64,
+        })
+    }
+
+    /// zmij's text of `t` if it is the time of sample k, written into `buf`; None otherwise.
+    pub fn format<'a>(&self, k: usize, t: f64, buf: &'a mut [u8; 40]) -> Option<&'a str> {
+        if k == 0 {
+            return (t.to_bits() == 0).then_some("0.0");
+        }
+        // zmij writes fixed notation from 1e-5 up to 1e16; 15 significant digits at most.
+        let units = (k as u64).checked_mul(self.units_per_sample)?;
+        if units >= 1_000_000_000_000_000 || t < 1e-5 || (k as f64) / self.rate_hz != t {
+            return None;
+        }
+        let scale = 10u64.pow(self.places);
+        let (whole, mut frac) = (units / scale, units % scale);
+        let mut len = 0;
+        // The integer part, then '.', then the fraction without its trailing zeros ("1.0" for
+        // a whole number).
+        let mut digits = [0u8; 20];
+        let mut n = 0;
+        let mut w = whole;
+        loop {
+            digits[n] = b'0' + (w % 10) as u8;
+            n += 1;
+            w /= 10;
+            if w == 0 {
+                break;
+            }
+        }
+        while n > 0 {
+            n -= 1;
+            buf[len] = digits[n];
+            len += 1;
+        }
+        buf[len] = b'.';
+        len += 1;
+        if frac == 0 {
+            buf[len] = b'0';
+            len += 1;
+        } else {
+            let mut places = self.places as usize;
+            while frac % 10 == 0 {
+                frac /= 10;
+                places -= 1;
+            }
+            for slot in buf[len..len + places].iter_mut().rev() {
+                *slot = b'0' + (frac % 10) as u8;
+                frac /= 10;
+            }
+            len += places;
+        }
+        std::str::from_utf8(&buf[..len]).ok()
+    }
 }
 
 /// Refuses to print a non-finite number: every number printed must be defensible.
@@ -633,5 +757,96 @@ mod tests {
         assert!(narrow.contains(&"m".repeat(50)));
         let wide = t.render(true);
         assert!(wide.contains(&"n".repeat(55)) && !wide.contains("not shown"));
+    }
+
+    /// zmij's text of one number (the reference the sampled clock must reproduce).
+    fn zmij_text(v: f64) -> String {
+        zmij::Buffer::new().format(v).to_string()
+    }
+
+    #[test]
+    fn the_sample_clock_writes_zmij_text_for_every_sample_time() {
+        // The time grids `simulate` makes (k·h, h = 1/fs) at rates with exact decimal steps, two
+        // million samples at 2 kHz (1000 s) and long records at the others, each time checked.
+        for (rate, samples) in [
+            (2000.0, 2_000_001usize),
+            (1000.0, 300_000),
+            (1024.0, 300_000),
+            (640.0, 300_000),
+            (1600.0, 300_000),
+            (5000.0, 300_000),
+            (10000.0, 300_000),
+            (1.0, 100_000),
+            (2.0e6, 300_000),
+        ] {
+            let clock = SampleClock::new(rate).expect("an exact decimal step");
+            let h = 1.0 / rate;
+            let mut buf = [0u8; 40];
+            let mut fast = 0;
+            for k in 0..samples {
+                for t in [k as f64 * h, k as f64 / rate] {
+                    if let Some(text) = clock.format(k, t, &mut buf) {
+                        assert_eq!(text, zmij_text(t), "rate {rate}, sample {k}");
+                        fast += 1;
+                    }
+                }
+            }
+            // The exact quotients all take the fast path.
+            assert!(fast >= samples, "rate {rate}: {fast} of {samples}");
+        }
+        // Rates whose step is not an exact decimal have no clock.
+        for rate in [3000.0, 1500.5, 0.5, f64::NAN, 7.0, 0.0, -2000.0] {
+            assert_eq!(SampleClock::new(rate), None, "{rate}");
+        }
+    }
+
+    #[test]
+    fn the_sampled_csv_is_the_plain_csv_byte_for_byte() {
+        // A time column on the grid, then times off it (negative, tiny, huge, -0.0, another
+        // grid's), beside value columns of every kind of number.
+        let rate = 2000.0;
+        let mut time: Vec<f64> = (0..50_000).map(|k| k as f64 / rate).collect();
+        let odd = [
+            -0.0,
+            0.0,
+            -1.5,
+            1e-300,
+            5e-6,
+            1e-5,
+            9.999e15,
+            1e16,
+            1e300,
+            0.1 + 0.2,
+            f64::MIN_POSITIVE,
+            -f64::MAX,
+            123.456,
+        ];
+        for (i, &v) in odd.iter().enumerate() {
+            time[1000 + 37 * i] = v;
+            time[3 * i] = v;
+        }
+        let values: Vec<f64> = (0..time.len())
+            .map(|k| match k % 7 {
+                0 => 0.0,
+                1 => -((k as f64) * 1.37e-9).sin(),
+                2 => (k as f64).powi(3) * 1e290,
+                3 => -1e-310 * k as f64,
+                4 => odd[k % odd.len()],
+                5 => (k as f64 * 0.001).exp(),
+                _ => -(k as f64) / 3.0,
+            })
+            .collect();
+        let header = vec!["time_s".to_string(), "v".to_string()];
+        let columns: Vec<&[f64]> = vec![&time, &values];
+        let plain = numeric_csv(&header, &columns).concat();
+        let sampled = numeric_csv_sampled(&header, &columns, rate).concat();
+        assert_eq!(plain, sampled);
+        assert_eq!(plain.lines().count(), time.len() + 1);
+        // The previous formatter: one zmij text per number, rows in order.
+        let mut previous = String::from("time_s,v\n");
+        for (t, v) in time.iter().zip(&values) {
+            previous.push_str(&format!("{},{}\n", zmij_text(*t), zmij_text(*v)));
+        }
+        assert_eq!(plain, previous);
     }
 }

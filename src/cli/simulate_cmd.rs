@@ -265,21 +265,24 @@ pub fn run(a: &SimulateArgs) -> Result<Vec<String>, CliError> {
     }
     let unit = quantity.unit().replace('/', "_");
     // Accelerations are judged as ISO 2631-1 judges a seat record: vertical, Wk, from rest (the
-    // simulation starts at equilibrium, so no mean is removed).
+    // simulation starts at equilibrium, so no mean is removed). CSV prints no metric, only the
+    // evaluation's warnings and refusals: a record that has none is not filtered for nothing.
+    let csv = matches!(a.format.format, Format::Csv);
     let exposures: Vec<Option<cushionopt::exposure::Exposure>> = r
         .responses
         .iter()
         .map(|s| {
-            (quantity == Quantity::Acceleration)
-                .then(|| {
-                    cushionopt::exposure::evaluate(
-                        &s.values,
-                        r.sample_rate_hz,
-                        cushionopt::exposure::ChannelWeighting::Wk,
-                        cushionopt::exposure::Options { remove_mean: false },
-                    )
-                })
-                .transpose()
+            (quantity == Quantity::Acceleration
+                && !(csv && cushionopt::exposure::evaluates_quietly(&s.values, r.sample_rate_hz)))
+            .then(|| {
+                cushionopt::exposure::evaluate(
+                    &s.values,
+                    r.sample_rate_hz,
+                    cushionopt::exposure::ChannelWeighting::Wk,
+                    cushionopt::exposure::Options { remove_mean: false },
+                )
+            })
+            .transpose()
         })
         .collect::<Result<_, _>>()?;
     for e in exposures.iter().flatten() {
@@ -359,7 +362,11 @@ pub fn run(a: &SimulateArgs) -> Result<Vec<String>, CliError> {
                 header.push(format!("{}_{}_{unit}", s.output, quantity.name()));
                 columns.push(&s.values);
             }
-            Ok(output::numeric_csv(&header, &columns))
+            Ok(output::numeric_csv_sampled(
+                &header,
+                &columns,
+                r.sample_rate_hz,
+            ))
         }
         Format::Table => {
             let mut text = format!(

@@ -361,6 +361,22 @@ fn evaluate_inner(
     Ok((exposure, signal))
 }
 
+/// Whether [`evaluate`] of `signal_m_s2` at `sample_rate_hz` succeeds with no warning, decided
+/// from the checks it makes before filtering (rate, length, range, band, duration against τ)
+/// without evaluating. A caller that wants only the warnings and refusals, not the metrics
+/// (`simulate`'s CSV), skips a long record's filtering when this holds.
+pub fn evaluates_quietly(signal_m_s2: &[f64], sample_rate_hz: f64) -> bool {
+    sample_rate_hz.is_finite()
+        && sample_rate_hz > 0.0
+        && signal_m_s2.len() >= 2
+        && signal_m_s2.len() as f64 / sample_rate_hz >= metrics::RUNNING_RMS_TAU_S
+        // NaN and ±inf fail the comparison, as they fail evaluate's checks.
+        && signal_m_s2
+            .iter()
+            .all(|v| v.abs() <= MAX_ABS_ACCELERATION_M_S2)
+        && Band::for_rate(sample_rate_hz).is_ok_and(|b| b.full)
+}
+
 #[cfg(test)]
 mod tests {
     use super::*;
