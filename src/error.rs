@@ -67,6 +67,8 @@ pub enum Input {
     Client,
     /// A route file (the legs of a client's trip, for the route objectives).
     Route,
+    /// How many times a day the route is travelled (overrides the route file's).
+    TripsPerDay,
 }
 
 impl Input {
@@ -102,6 +104,7 @@ impl Input {
             Input::Seed => "seed",
             Input::Client => "client file",
             Input::Route => "route file",
+            Input::TripsPerDay => "trips a day",
         }
     }
 }

@@ -218,6 +218,36 @@ fn the_report_speaks_of_the_client() {
         &html[..2000.min(html.len())]
     );
     assert!(html.contains("mm of static-sag") || html.contains("mm off static-sag"));
+
+    // On a route, with a route objective, the sentence names the route and its trips a day.
+    // A short route (the report optimises on it: every design evaluated is a simulation).
+    std::fs::write(
+        dir.join("clinic.toml"),
+        "[route]\nname = \"home to clinic\"\ntrips_per_day = 4\n\n[[segment]]\nprofile = \"iso8608:C:8m\"\nspeed = \"1m/s\"\n\n[[segment]]\nprofile = \"step:-50mm\"\nspeed = \"1m/s\"\n",
+    )
+    .unwrap();
+    let on_route = dir.join("c-route.toml");
+    std::fs::write(
+        &on_route,
+        "id = \"C-0042\"\nbody_mass_kg = 62\ncurrent_cushion = \"jay-j2\"\nroute = \"clinic.toml\"\ntrips_per_day = 2\nobjectives = [\"head-vdv\", \"static-sag\"]\n",
+    )
+    .unwrap();
+    let (code, _, e) = run(&[
+        "report",
+        "--client",
+        on_route.to_str().unwrap(),
+        "--out",
+        out.to_str().unwrap(),
+        "--grid",
+        "5",
+    ]);
+    assert_eq!(code, 0, "{e}");
+    let html = std::fs::read_to_string(&out).unwrap();
+    assert!(
+        html.contains("For client C-0042 (62 kg) on the route home to clinic (2 trips a day), "),
+        "{}",
+        &html[..3000.min(html.len())]
+    );
 }
 
 fn tiny_catalog() -> Catalog {
@@ -510,4 +540,109 @@ fn a_client_route_is_read_relative_to_the_client_file_and_a_missing_one_is_refus
         stderr.contains("c.toml:2: field `route`") && stderr.contains("hint:"),
         "{stderr}"
     );
+}
+
+#[test]
+fn the_clients_trips_a_day_override_the_route_file_and_scale_the_daily_values() {
+    let dir = scratch("client-trips");
+    let route =
+        std::path::Path::new(env!("CARGO_MANIFEST_DIR")).join("examples/routes/clinic.toml");
+    let text = std::fs::read_to_string(&route).unwrap();
+    assert!(text.contains("trips_per_day = 4\n"));
+    std::fs::write(dir.join("four.toml"), &text).unwrap();
+    std::fs::write(
+        dir.join("two.toml"),
+        text.replace("trips_per_day = 4\n", "trips_per_day = 2\n"),
+    )
+    .unwrap();
+    let daily = ["--objective", "seat-vdv-daily", "--objective", "seat-a8"];
+    let rank = |extra: &[&str]| {
+        let mut args = vec!["rank", "--format", "json"];
+        args.extend_from_slice(extra);
+        json(&args)
+    };
+    let four = dir.join("four.toml");
+    let four = four.to_str().unwrap();
+    let two = dir.join("two.toml");
+    let edited = rank(&[&["--route", two.to_str().unwrap()][..], &daily[..]].concat());
+    let flag = rank(&[&["--route", four, "--trips-per-day", "2"][..], &daily[..]].concat());
+    let file = dir.join("c.toml");
+    std::fs::write(
+        &file,
+        "id = \"C-8\"\nroute = \"four.toml\"\ntrips_per_day = 2\nobjectives = [\"seat-vdv-daily\", \"seat-a8\"]\n",
+    )
+    .unwrap();
+    let client = rank(&["--client", file.to_str().unwrap()]);
+    // The inputs say which route and which count the numbers are for, and what they mean.
+    assert_eq!(flag["inputs"]["trips_per_day"], 2.0);
+    assert_eq!(client["inputs"]["trips_per_day"], 2.0);
+    assert_eq!(flag["setting"]["route"]["trips_per_day"], 2.0);
+    for o in flag["inputs"]["objectives"].as_array().unwrap() {
+        assert!(!o["meaning"].as_str().unwrap().is_empty(), "{o}");
+    }
+    let by_id = |v: &serde_json::Value| -> Vec<(String, f64, f64)> {
+        v["ranking"]
+            .as_array()
+            .unwrap()
+            .iter()
+            .map(|c| {
+                (
+                    c["id"].as_str().unwrap().to_string(),
+                    c["objectives"]["seat-vdv-daily"].as_f64().unwrap(),
+                    c["objectives"]["seat-a8"].as_f64().unwrap(),
+                )
+            })
+            .collect()
+    };
+    // The flag and the client file both give exactly what editing the route file gives.
+    assert_eq!(by_id(&edited), by_id(&flag));
+    assert_eq!(by_id(&edited), by_id(&client));
+    // Against the route file's own 4 trips: daily VDV scales as trips^(1/4), A(8) as trips^(1/2)
+    // (ISO 2631-1 eq. B.2 and the energy-equivalent A(8)); the trip itself is the same.
+    let base = by_id(&rank(&[&["--route", four][..], &daily[..]].concat()));
+    for ((id, vdv2, a2), (id4, vdv4, a4)) in by_id(&flag).iter().zip(&base) {
+        assert_eq!(id, id4);
+        assert!((vdv2 / vdv4 - 0.5f64.powf(0.25)).abs() < 1e-12, "{id}");
+        assert!((a2 / a4 - 0.5f64.sqrt()).abs() < 1e-12, "{id}");
+    }
+    // Bad input: a count without a route, out of range, from the flag and from the file.
+    for (args, culprit) in [
+        (vec!["rank", "--trips-per-day", "2"], "--trips-per-day"),
+        (
+            vec!["rank", "--route", four, "--trips-per-day", "0"],
+            "--trips-per-day",
+        ),
+        (
+            vec!["rank", "--route", four, "--trips-per-day", "-3"],
+            "--trips-per-day",
+        ),
+        (
+            vec!["rank", "--route", four, "--trips-per-day", "NaN"],
+            "--trips-per-day",
+        ),
+    ] {
+        let (code, stdout, stderr) = run(&args);
+        assert_eq!(code, 2, "{args:?}: {stderr}");
+        assert!(stdout.is_empty());
+        assert!(
+            stderr.contains(culprit) && stderr.contains("hint:"),
+            "{stderr}"
+        );
+    }
+    for (body, culprit) in [
+        ("id = \"C-8\"\ntrips_per_day = 2\n", "without a route"),
+        (
+            "id = \"C-8\"\nroute = \"four.toml\"\ntrips_per_day = 5000\n",
+            "not a number of trips",
+        ),
+    ] {
+        std::fs::write(&file, body).unwrap();
+        let (code, stdout, stderr) = run(&["rank", "--client", file.to_str().unwrap()]);
+        assert_eq!(code, 2, "{stderr}");
+        assert!(stdout.is_empty());
+        assert!(
+            stderr.contains("field `trips_per_day`") && stderr.contains(culprit),
+            "{stderr}"
+        );
+    }
 }

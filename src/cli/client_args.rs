@@ -93,6 +93,9 @@ impl ClientArgs {
                 o.route = Some(resolved.to_string_lossy().into_owned());
             }
         }
+        if o.trips_per_day.is_none() {
+            o.trips_per_day = client.trips_per_day.as_ref().map(|t| t.value);
+        }
         let names = o.names();
         o.weights = client
             .weights

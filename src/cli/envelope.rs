@@ -5,7 +5,7 @@
 use super::objective_args::ObjectiveArgs;
 use super::ModelArgs;
 use cushionopt::design::catalog::Catalog;
-use cushionopt::objective::OBJECTIVES;
+use cushionopt::objective::{OBJECTIVES, ROUTE_OBJECTIVES};
 use cushionopt::study::{ObjectiveInfo, Scenario};
 use serde_json::{json, Map, Value};
 
@@ -29,7 +29,11 @@ fn unit_text(si: &str) -> &str {
 /// The meaning of an objective name, from the objective registry (the general forms by
 /// their prefix).
 pub fn objective_meaning(name: &str) -> String {
-    if let Some((_, _, meaning)) = OBJECTIVES.iter().find(|o| o.0 == name) {
+    if let Some((_, _, meaning)) = OBJECTIVES
+        .iter()
+        .chain(ROUTE_OBJECTIVES)
+        .find(|o| o.0 == name)
+    {
         return meaning.to_string();
     }
     match name.split_once(':') {
@@ -149,6 +153,14 @@ pub fn question_inputs(
     m.insert("speed_m_s".into(), json!(speed_m_s));
     if !args.weights.is_empty() {
         m.insert("weights".into(), json!(args.weights));
+    }
+    // The route file as given (the route's legs are in `setting.route`), and the trips a day
+    // when they override the file's.
+    if let Some(route) = &args.route {
+        m.insert("route".into(), json!(route));
+    }
+    if let Some(trips) = args.trips_per_day {
+        m.insert("trips_per_day".into(), json!(trips));
     }
 }
 

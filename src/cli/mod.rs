@@ -67,6 +67,7 @@ pub fn flag(input: Input) -> &'static str {
         Input::Seed => "--seed",
         Input::Client => "--client",
         Input::Route => "--route",
+        Input::TripsPerDay => "--trips-per-day",
     }
 }
 

@@ -43,6 +43,11 @@ pub struct ObjectiveArgs {
     /// seat-a8, head-a8, seat-vdv-daily, head-vdv-daily (ISO 2631-1 over the trip, simulated).
     #[arg(long, value_name = "FILE")]
     pub route: Option<String>,
+    /// How many times a day the client makes the trip of --route (overrides the route file's
+    /// trips_per_day; may be fractional): the daily objectives (seat-a8, head-vdv-daily, ...)
+    /// scale with it.
+    #[arg(long = "trips-per-day", value_name = "N", allow_hyphen_values = true)]
+    pub trips_per_day: Option<f64>,
 }
 
 /// A travel speed with its unit (`1m/s`, `3.6km/h`), positive; a bare number is refused (m/s
@@ -163,6 +168,32 @@ impl ObjectiveArgs {
                             .map_err(|(reason, _)| std::io::Error::other(reason))
                     },
                 )?)
+            }
+        };
+        let route = match (route, self.trips_per_day) {
+            (route, None) => route,
+            (None, Some(_)) => {
+                return Err(cushionopt::error::InputError::new(
+                    "a number of trips a day was given without a route",
+                )
+                .at(Location::of(Input::TripsPerDay))
+                .hint("give the route too (--route FILE), or drop --trips-per-day")
+                .into())
+            }
+            (Some(mut route), Some(n)) => {
+                if !cushionopt::load::route::is_trips_per_day(n) {
+                    return Err(cushionopt::error::InputError::new(format!(
+                        "{n} is not a number of trips a day"
+                    ))
+                    .at(Location::of(Input::TripsPerDay))
+                    .hint(format!(
+                        "give a positive number of trips, at most {}, for example --trips-per-day 4",
+                        cushionopt::load::route::MAX_TRIPS_PER_DAY
+                    ))
+                    .into());
+                }
+                route.trips_per_day = n;
+                Some(route)
             }
         };
         Ok(ObjectiveQuestion {

@@ -62,6 +62,16 @@ pub struct Route {
     pub seed: u64,
 }
 
+/// The most trips a day a route file or a front end may ask for (a trip every 90 s for a day
+/// and a night): more is a typing slip, not an exposure.
+pub const MAX_TRIPS_PER_DAY: f64 = 1000.0;
+
+/// Whether `n` is a number of trips a day cushionopt accepts: positive, finite, at most
+/// [`MAX_TRIPS_PER_DAY`].
+pub fn is_trips_per_day(n: f64) -> bool {
+    n.is_finite() && n > 0.0 && n <= MAX_TRIPS_PER_DAY
+}
+
 const HINT_FORMAT: &str = "a route file holds a [route] table with trips_per_day (and optional name, seed) and [[segment]] tables with profile = \"iso8608:C:100m\" and speed = \"1.2m/s\"";
 
 #[derive(serde::Deserialize)]
@@ -154,7 +164,7 @@ impl Route {
                         .hint("write a plain number without quotes, for example trips_per_day = 4")
                         .into()),
                     };
-                if !(n.is_finite() && n > 0.0 && n <= 1000.0) {
+                if !is_trips_per_day(n) {
                     return Err(InputError::new(format!(
                         "trips_per_day = {n} is not a number of trips a day"
                     ))

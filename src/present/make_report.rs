@@ -193,6 +193,8 @@ pub fn make_report(r: &ReportRequest) -> Result<String> {
         crate::study::client::summary(
             id,
             kg,
+            // The route only when the ranking's objectives were computed on it.
+            ranked.evaluator.route.as_ref().map(|sweep| &sweep.route),
             current,
             catalog,
             &crate::study::objective_infos(&ranked.evaluator),

@@ -12,6 +12,7 @@
 //! weights = { static-sag = 2 }
 //! constraints = ["static-sag<=25mm"]
 //! route = "home-shop.toml"          # a route file, relative to this file (route objectives)
+//! trips_per_day = 2                 # the client's own daily count (overrides the route file's)
 //! ```
 //!
 //! [`ClientFile::from_toml_str`] checks the syntax, the id, the body mass and the weights;
@@ -65,6 +66,9 @@ pub struct ClientFile {
     /// The client's route file (crate::load::route), as written: a path relative to the
     /// client file's directory or absolute. Front ends resolve and read it.
     pub route: Option<Located<String>>,
+    /// How many times a day this client makes the route's trip (the daily exposure), when it
+    /// differs from the route file's `trips_per_day`.
+    pub trips_per_day: Option<Located<f64>>,
 }
 
 #[derive(Deserialize)]
@@ -83,9 +87,10 @@ struct RawClient {
     #[serde(default)]
     constraints: Vec<Spanned<String>>,
     route: Option<Spanned<String>>,
+    trips_per_day: Option<Spanned<f64>>,
 }
 
-const FORMAT_HINT: &str = "see the client file in examples/client-C-0042.toml for the format: id, body_mass_kg, body_scaling, current_cushion, chair, objectives, weights, constraints, route";
+const FORMAT_HINT: &str = "see the client file in examples/client-C-0042.toml for the format: id, body_mass_kg, body_scaling, current_cushion, chair, objectives, weights, constraints, route, trips_per_day";
 
 impl ClientFile {
     /// Reads a client file; `source` names it in messages.
@@ -103,6 +108,36 @@ impl ClientFile {
                 .at(at(raw.id.span(), "id"))
                 .hint("give a pseudonymous id such as C-0042 (letters, digits, `-`, `_`): no name is needed")
         })?;
+        let trips_per_day = match &raw.trips_per_day {
+            None => None,
+            Some(n) => {
+                let trips = *n.get_ref();
+                let problem = if raw.route.is_none() {
+                    Some((
+                        "`trips_per_day` is given without a route".to_string(),
+                        "give the route too (route = \"FILE\"), or drop trips_per_day",
+                    ))
+                } else if !crate::load::route::is_trips_per_day(trips) {
+                    Some((
+                        format!("trips_per_day = {trips} is not a number of trips a day"),
+                        "give a positive number of trips, at most 1000, for example trips_per_day = 2",
+                    ))
+                } else {
+                    None
+                };
+                if let Some((message, hint)) = problem {
+                    return Err(InputError::new(message)
+                        .at(at(n.span(), "trips_per_day"))
+                        .hint(hint)
+                        .into());
+                }
+                Some(Located {
+                    value: trips,
+                    line: line_of(text, n.span().start),
+                    field: "trips_per_day".into(),
+                })
+            }
+        };
         let body_mass_kg = match &raw.body_mass_kg {
             None => None,
             Some(m) => {
@@ -191,6 +226,7 @@ impl ClientFile {
                 line: line_of(text, s.span().start),
                 field: "route".into(),
             }),
+            trips_per_day,
         })
     }
 
@@ -237,25 +273,36 @@ impl ClientFile {
     }
 }
 
-/// What the ranking means for the client, in one sentence: "For client C-0042 (62 kg),
-/// switching from Jay J2 Deep Contour to Roho Low Profile (the compromise pick) lowers
-/// head-weighted by 18 % and adds 4 mm of static-sag." `current` and the ranking's cushions are
-/// catalogue indices; lengths (m) are told in mm, other values in percent of the current value.
+/// What the ranking means for the client, in one sentence: "For client C-0042 (62 kg) on the
+/// route home to clinic (4 trips a day), switching from Jay J2 Deep Contour to Roho Low Profile
+/// (the compromise pick) lowers head-vdv by 18 % and adds 4 mm of static-sag." `current` and the
+/// ranking's cushions are catalogue indices; lengths (m) are told in mm, other values in percent
+/// of the current value. `route` is the route the ranking was computed on, if any.
 pub fn summary(
     client_id: &str,
     body_mass_kg: Option<f64>,
+    route: Option<&crate::load::route::Route>,
     current: Option<usize>,
     catalog: &Catalog,
     objectives: &[ObjectiveInfo],
     ranking: &[RankedCushion],
 ) -> String {
-    let who = match body_mass_kg {
+    let mut who = match body_mass_kg {
         Some(kg) => format!(
             "For client {client_id} ({} kg)",
             crate::units::significant(kg, 3)
         ),
         None => format!("For client {client_id}"),
     };
+    if let Some(r) = route {
+        let trips = r.trips_per_day;
+        who.push_str(&format!(
+            " on the route {} ({} trip{} a day)",
+            r.name.as_deref().unwrap_or(&r.source),
+            crate::units::significant(trips, 4),
+            if trips == 1.0 { "" } else { "s" }
+        ));
+    }
     let Some(pick) = ranking.first() else {
         return format!("{who}, the catalogue is empty.");
     };
