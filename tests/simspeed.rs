@@ -2,6 +2,8 @@
 //! two halves run at once) against the plain sequential recurrences and the matrix exponential,
 //! and the CSV-only skip of the ISO 2631-1 evaluation against the evaluation itself.
 
+#![allow(clippy::needless_range_loop)] // index loops mirror the recurrences
+
 mod common;
 
 use cushionopt::exposure::{self, ChannelWeighting, Options};

@@ -193,7 +193,7 @@ pub struct SampleClock {
 impl SampleClock {
     /// The clock of a rate, when its sample times are exact decimals (else None).
     pub fn new(rate_hz: f64) -> Option<SampleClock> {
-        if !(rate_hz.is_finite() && rate_hz >= 1.0 && rate_hz <= 1e9 && rate_hz.fract() == 0.0) {
+        if !((1.0..=1e9).contains(&rate_hz) && rate_hz.fract() == 0.0) {
             return None;
         }
         let mut f = rate_hz as u64;
