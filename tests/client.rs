@@ -1,7 +1,7 @@
 //! The client issue: occupant scaling, client files, robust ranking (issue 13).
 
 mod common;
-use common::{json, run, run_ok, scratch};
+use common::{json, refused, run, run_ok, scratch};
 use cushionopt::design::catalog::Catalog;
 use cushionopt::load::road::parse_surface;
 use cushionopt::model::{BodyScaling, Model};
@@ -491,9 +491,7 @@ fn bad_input_is_refused_with_the_culprit_and_the_fix() {
         (vec!["rank", "--client", "no-such-client.toml"], "--client"),
     ];
     for (args, culprit) in cases {
-        let (code, stdout, stderr) = run(&args);
-        assert_eq!(code, 2, "{args:?}: {stderr}");
-        assert!(stdout.is_empty(), "{args:?}");
+        let stderr = refused(&args);
         assert!(
             stderr.contains(culprit) && stderr.contains("hint:"),
             "{args:?}: {stderr}"
@@ -621,9 +619,7 @@ fn the_clients_trips_a_day_override_the_route_file_and_scale_the_daily_values() 
             "--trips-per-day",
         ),
     ] {
-        let (code, stdout, stderr) = run(&args);
-        assert_eq!(code, 2, "{args:?}: {stderr}");
-        assert!(stdout.is_empty());
+        let stderr = refused(&args);
         assert!(
             stderr.contains(culprit) && stderr.contains("hint:"),
             "{stderr}"
@@ -637,9 +633,7 @@ fn the_clients_trips_a_day_override_the_route_file_and_scale_the_daily_values() 
         ),
     ] {
         std::fs::write(&file, body).unwrap();
-        let (code, stdout, stderr) = run(&["rank", "--client", file.to_str().unwrap()]);
-        assert_eq!(code, 2, "{stderr}");
-        assert!(stdout.is_empty());
+        let stderr = refused(&["rank", "--client", file.to_str().unwrap()]);
         assert!(
             stderr.contains("field `trips_per_day`") && stderr.contains(culprit),
             "{stderr}"

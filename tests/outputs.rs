@@ -10,7 +10,7 @@
 
 mod common;
 
-use common::{json, run, run_ok, scratch};
+use common::{json, refused, run, run_ok, scratch};
 use serde_json::Value;
 use std::path::Path;
 
@@ -503,9 +503,7 @@ fn did_you_mean_for_ids_objectives_and_set_targets() {
         (&["rank", "--set", "head.mas=6"], "`mass`"),
         (&["frf", "--output", "pelvs"], "pelvis"),
     ] {
-        let (code, out, err) = run(args);
-        assert_eq!(code, 2, "{args:?}");
-        assert!(out.is_empty());
+        let err = refused(args);
         assert!(
             err.contains("did you mean") && err.contains(suggestion),
             "{args:?}:\n{err}"
@@ -565,9 +563,7 @@ fn negative_values_get_a_message_about_their_flag() {
         (&["whatif", "--sweep", "-3"], "--sweep"),
         (&["rank", "--weight", "-x=1"], "--weight"),
     ] {
-        let (code, out, err) = run(args);
-        assert_eq!(code, 2, "{args:?}: {err}");
-        assert!(out.is_empty());
+        let err = refused(args);
         assert!(err.contains(flag), "{args:?}:\n{err}");
         assert!(!err.contains("unexpected argument"), "{args:?}:\n{err}");
     }

@@ -255,6 +255,48 @@ fn is_weighted(o: &dyn crate::objective::Objective) -> bool {
 }
 
 /// The plain-words glossary: every term the report uses, and only those.
+/// The rows of a ranking table for its first `shown` cushions: `lead` gives each row's first
+/// cells, then the Pareto rank (several objectives), each objective in the unit people read
+/// (with its ISO 2631-1 comfort band after a weighted acceleration when `comfort`), the
+/// catalogue's own columns and, when `violations`, the limits the cushion breaks. The second
+/// vector shades the feasible non-dominated rows.
+fn ranked_rows(
+    r: &ReportInputs,
+    shown: usize,
+    lead: impl Fn(&RankedCushion, &crate::design::catalog::Cushion) -> Vec<String>,
+    comfort_band: bool,
+    violations: bool,
+    extra_of: &dyn Fn(&crate::design::catalog::Cushion) -> Vec<String>,
+) -> (Vec<Vec<String>>, Vec<bool>) {
+    let objectives = &r.evaluator.objectives;
+    let listed = || r.ranking.iter().take(shown);
+    let rows = listed()
+        .map(|x| {
+            let c = &r.catalog.cushions[x.cushion];
+            let mut row = lead(x, c);
+            if objectives.len() > 1 {
+                row.push(x.pareto_rank.to_string());
+            }
+            for (j, o) in objectives.iter().enumerate() {
+                let (factor, _) = crate::present::figures::human_unit(o.unit());
+                row.push(num(x.objectives[j] * factor));
+                if comfort_band && is_weighted(o.as_ref()) {
+                    row.push(comfort(x.objectives[j]));
+                }
+            }
+            row.extend(extra_of(c));
+            if violations {
+                row.push(violation_words(r.constraints, &x.feasibility));
+            }
+            row
+        })
+        .collect();
+    let shade = listed()
+        .map(|x| x.pareto_rank == 1 && x.feasibility.feasible())
+        .collect();
+    (rows, shade)
+}
+
 fn glossary(r: &ReportInputs) -> Vec<(&'static str, String)> {
     let names = r.evaluator.names();
     let has = |n: &str| names.contains(&n);
@@ -575,36 +617,14 @@ pub fn render(r: &ReportInputs) -> String {
                 text_cols.push(first_extra + i);
             }
         }
-        let rows: Vec<Vec<String>> = r
-            .ranking
-            .iter()
-            .take(shown)
-            .map(|x| {
-                let c = &r.catalog.cushions[x.cushion];
-                let mut row = vec![x.rank.to_string(), c.name.clone()];
-                if names.len() > 1 {
-                    row.push(x.pareto_rank.to_string());
-                }
-                for (j, o) in objectives.iter().enumerate() {
-                    let (factor, _) = crate::present::figures::human_unit(o.unit());
-                    row.push(num(x.objectives[j] * factor));
-                    if is_weighted(o.as_ref()) {
-                        row.push(comfort(x.objectives[j]));
-                    }
-                }
-                row.extend(extra_of(c));
-                if breaks {
-                    row.push(violation_words(r.constraints, &x.feasibility));
-                }
-                row
-            })
-            .collect();
-        let shade: Vec<bool> = r
-            .ranking
-            .iter()
-            .take(shown)
-            .map(|x| x.pareto_rank == 1 && x.feasibility.feasible())
-            .collect();
+        let (rows, shade) = ranked_rows(
+            r,
+            shown,
+            |x, c| vec![x.rank.to_string(), c.name.clone()],
+            true,
+            breaks,
+            &extra_of,
+        );
         table_text_cols(&mut out, &header, &rows, &shade, &text_cols);
     }
     if !r.changes.is_empty() {
@@ -655,7 +675,7 @@ pub fn render(r: &ReportInputs) -> String {
     out.push_str("<section id=\"ranking\"><h2>Ranking of the catalogue</h2>");
     let _ = write!(
         out,
-        "<p>Ordered by Pareto rank (1 = no other cushion is better in every objective; shaded), then by {}.{} Band {}–{} Hz, surface {}, speed {} m/s.</p>",
+        "<p>Ordered by Pareto rank (1 = no other cushion is better in every objective; shaded), then by {}.{} Band {}–{} Hz, surface {}, speed {} m/s.{}</p>",
         if names.len() > 1 { "the compromise (the smallest worst shortfall)".to_string() } else { escape(names[0]) },
         if limited {
             " Cushions that meet every limit come first; the others follow with the limits they break."
@@ -665,7 +685,14 @@ pub fn render(r: &ReportInputs) -> String {
         num(setting.fmin_hz),
         num(setting.fmax_hz),
         escape(&setting.surface.describe()),
-        num(setting.speed_m_s)
+        num(setting.speed_m_s),
+        match &r.evaluator.route {
+            Some(sweep) => format!(
+                " The route objectives are simulated over the route {}.",
+                escape(&sweep.route.describe())
+            ),
+            None => String::new(),
+        }
     );
     if big {
         let front = r.ranking.iter().filter(|x| x.pareto_rank == 1).count();
@@ -689,40 +716,22 @@ pub fn render(r: &ReportInputs) -> String {
     if limited {
         header.push("limits broken".into());
     }
-    let rrows: Vec<Vec<String>> = r
-        .ranking
-        .iter()
-        .take(REPORT_TOP)
-        .map(|x| {
-            let c = &r.catalog.cushions[x.cushion];
-            let mut row = vec![
+    let (rrows, shade) = ranked_rows(
+        r,
+        REPORT_TOP,
+        |x, c| {
+            vec![
                 x.rank.to_string(),
                 c.name.clone(),
                 c.category.clone().unwrap_or_default(),
                 num(c.stiffness_n_per_m),
                 num(c.damping_n_s_per_m),
-            ];
-            if names.len() > 1 {
-                row.push(x.pareto_rank.to_string());
-            }
-            for (j, o) in objectives.iter().enumerate() {
-                row.push(num(
-                    x.objectives[j] * crate::present::figures::human_unit(o.unit()).0
-                ));
-            }
-            row.extend(extra_of(c));
-            if limited {
-                row.push(violation_words(r.constraints, &x.feasibility));
-            }
-            row
-        })
-        .collect();
-    let shade: Vec<bool> = r
-        .ranking
-        .iter()
-        .take(REPORT_TOP)
-        .map(|x| x.pareto_rank == 1 && x.feasibility.feasible())
-        .collect();
+            ]
+        },
+        false,
+        limited,
+        &extra_of,
+    );
     let mut text_cols = vec![1, 2];
     text_cols.extend((first_extra..header.len()).filter(|i| {
         rrows

@@ -43,3 +43,12 @@ pub fn scratch(name: &str) -> PathBuf {
     std::fs::create_dir_all(&dir).expect("scratch directory");
     dir
 }
+
+/// Runs a command that must be refused as bad input (exit 2, nothing on stdout) and returns
+/// its stderr, for the test to check the message.
+pub fn refused(args: &[&str]) -> String {
+    let (code, stdout, stderr) = run(args);
+    assert_eq!(code, 2, "cushionopt {args:?} was not refused:\n{stderr}");
+    assert!(stdout.is_empty(), "cushionopt {args:?} printed:\n{stdout}");
+    stderr
+}
