@@ -120,13 +120,13 @@ pub fn running_rms_exponential(a: &[f64], sample_rate_hz: f64, tau_s: f64) -> Ve
 /// linear window that [`running_rms_linear`] does, in the same way, so the two agree exactly).
 pub fn metrics(a: &[f64], sample_rate_hz: f64) -> Metrics {
     let n = a.len();
-    let dt = 1.0 / sample_rate_hz;
-    let duration = n as f64 * dt;
     let n_win = window_samples(sample_rate_hz, RUNNING_RMS_TAU_S);
     let alpha = (-1.0 / (RUNNING_RMS_TAU_S * sample_rate_hz)).exp();
     let (mut s2, mut s4, mut peak, mut peak_i) = (0.0f64, 0.0f64, 0.0f64, 0usize);
     let (mut window, mut best_window, mut mtvv_i) = (0.0f64, 0.0f64, 0usize);
     let (mut ema, mut best_ema) = (0.0f64, 0.0f64);
+    // `i % n_win`, kept by wrapping (a division per sample costs more than the rest).
+    let mut slot = 0usize;
     for (i, v) in a.iter().enumerate() {
         let v2 = v * v;
         s2 += v2;
@@ -140,7 +140,7 @@ pub fn metrics(a: &[f64], sample_rate_hz: f64) -> Metrics {
             let old = a[i - n_win];
             window -= old * old;
         }
-        if i % n_win == n_win - 1 {
+        if slot == n_win - 1 {
             let lo = (i + 1).saturating_sub(n_win);
             window = a[lo..=i].iter().map(|x| x * x).sum();
         }
@@ -151,14 +151,55 @@ pub fn metrics(a: &[f64], sample_rate_hz: f64) -> Metrics {
         }
         ema = alpha * ema + (1.0 - alpha) * v2;
         best_ema = best_ema.max(ema);
+        slot = if slot + 1 == n_win { 0 } else { slot + 1 };
     }
-    let a_w = if n == 0 { 0.0 } else { (s2 / n as f64).sqrt() };
-    let vdv = (s4 * dt).powf(0.25);
-    let mtvv = (best_window / n_win as f64).sqrt();
-    let mtvv_exp = best_ema.sqrt();
+    summarise(&Sums {
+        n,
+        sample_rate_hz,
+        n_win,
+        s2,
+        s4,
+        peak,
+        peak_i,
+        best_window,
+        mtvv_i,
+        best_ema,
+    })
+}
+
+/// What one pass over a weighted signal gathers, for [`summarise`].
+struct Sums {
+    n: usize,
+    sample_rate_hz: f64,
+    n_win: usize,
+    /// Σ a², Σ a⁴.
+    s2: f64,
+    s4: f64,
+    /// Largest |a| and its sample.
+    peak: f64,
+    peak_i: usize,
+    /// Largest window sum of a² (linear running r.m.s. times N) and its last sample.
+    best_window: f64,
+    mtvv_i: usize,
+    /// Largest exponential mean square.
+    best_ema: f64,
+}
+
+/// The metrics from the sums of one pass: the one place [`metrics`] and [`MetricsAccumulator`]
+/// turn sums into ISO 2631-1's quantities and thresholds.
+fn summarise(s: &Sums) -> Metrics {
+    let dt = 1.0 / s.sample_rate_hz;
+    let duration = s.n as f64 * dt;
+    let a_w = if s.n == 0 {
+        0.0
+    } else {
+        (s.s2 / s.n as f64).sqrt()
+    };
+    let vdv = (s.s4 * dt).powf(0.25);
+    let mtvv = (s.best_window / s.n_win as f64).sqrt();
     let t4 = duration.powf(0.25);
     let positive = a_w > 0.0;
-    let crest = positive.then(|| peak / a_w);
+    let crest = positive.then(|| s.peak / a_w);
     let mtvv_ratio = positive.then(|| mtvv / a_w);
     let vdv_ratio = positive.then(|| vdv / (a_w * t4));
     let mut exceeded = Vec::new();
@@ -175,11 +216,11 @@ pub fn metrics(a: &[f64], sample_rate_hz: f64) -> Metrics {
         duration_s: duration,
         a_w_m_s2: a_w,
         mtvv_m_s2: mtvv,
-        mtvv_time_s: mtvv_i as f64 * dt,
-        mtvv_exponential_m_s2: mtvv_exp,
+        mtvv_time_s: s.mtvv_i as f64 * dt,
+        mtvv_exponential_m_s2: s.best_ema.sqrt(),
         vdv_m_s175: vdv,
-        peak_m_s2: peak,
-        peak_time_s: peak_i as f64 * dt,
+        peak_m_s2: s.peak,
+        peak_time_s: s.peak_i as f64 * dt,
         crest_factor: crest,
         mtvv_ratio,
         vdv_ratio,
@@ -266,47 +307,18 @@ impl MetricsAccumulator {
 
     /// The metrics of the samples pushed so far.
     pub fn finish(&self) -> Metrics {
-        let n = self.i;
-        let n_win = self.ring.len();
-        let dt = 1.0 / self.sample_rate_hz;
-        let duration = n as f64 * dt;
-        let a_w = if n == 0 {
-            0.0
-        } else {
-            (self.s2 / n as f64).sqrt()
-        };
-        let vdv = (self.s4 * dt).powf(0.25);
-        let mtvv = (self.best_window / n_win as f64).sqrt();
-        let t4 = duration.powf(0.25);
-        let positive = a_w > 0.0;
-        let crest = positive.then(|| self.peak / a_w);
-        let mtvv_ratio = positive.then(|| mtvv / a_w);
-        let vdv_ratio = positive.then(|| vdv / (a_w * t4));
-        let mut exceeded = Vec::new();
-        if crest.is_some_and(|c| c > CREST_FACTOR_LIMIT) {
-            exceeded.push("crest_factor");
-        }
-        if mtvv_ratio.is_some_and(|r| r > MTVV_RATIO_LIMIT) {
-            exceeded.push("mtvv_ratio");
-        }
-        if vdv_ratio.is_some_and(|r| r > VDV_RATIO_LIMIT) {
-            exceeded.push("vdv_ratio");
-        }
-        Metrics {
-            duration_s: duration,
-            a_w_m_s2: a_w,
-            mtvv_m_s2: mtvv,
-            mtvv_time_s: self.mtvv_i as f64 * dt,
-            mtvv_exponential_m_s2: self.best_ema.sqrt(),
-            vdv_m_s175: vdv,
-            peak_m_s2: self.peak,
-            peak_time_s: self.peak_i as f64 * dt,
-            crest_factor: crest,
-            mtvv_ratio,
-            vdv_ratio,
-            evdv_m_s175: 1.4 * a_w * t4,
-            exceeded,
-        }
+        summarise(&Sums {
+            n: self.i,
+            sample_rate_hz: self.sample_rate_hz,
+            n_win: self.ring.len(),
+            s2: self.s2,
+            s4: self.s4,
+            peak: self.peak,
+            peak_i: self.peak_i,
+            best_window: self.best_window,
+            mtvv_i: self.mtvv_i,
+            best_ema: self.best_ema,
+        })
     }
 }
 
