@@ -203,26 +203,57 @@ impl Biquad {
     }
 }
 
-/// Runs a cascade of sections over `x` in place, each from rest: per sample through every section
-/// (the same arithmetic as section after section, in one pass over memory).
-pub fn sosfilt_in_place(sections: &[Biquad], x: &mut [f64]) {
-    for group in sections.chunks(4) {
+/// Up to four sections (fewer padded with the identity) run one sample at a time, from rest.
+/// Per sample it does exactly the arithmetic of section after section over the whole signal (each
+/// section's state depends only on its own input), so [`sosfilt_in_place`] and a caller that
+/// consumes the output as it comes agree to the bit. The state lives in the value, so a local
+/// cascade keeps it in registers.
+#[derive(Debug, Clone, Copy)]
+pub struct Cascade {
+    c: [Biquad; 4],
+    z: [[f64; 2]; 4],
+}
+
+impl Cascade {
+    /// The most sections one cascade holds.
+    pub const MAX_SECTIONS: usize = 4;
+
+    /// The cascade of the first (up to) four of `sections`, at rest.
+    pub fn new(sections: &[Biquad]) -> Cascade {
         let mut c = [Biquad {
             b: [1.0, 0.0, 0.0],
             a: [0.0, 0.0],
         }; 4];
-        c[..group.len()].copy_from_slice(group);
-        let mut z = [[0.0f64; 2]; 4];
+        let n = sections.len().min(Self::MAX_SECTIONS);
+        c[..n].copy_from_slice(&sections[..n]);
+        Cascade {
+            c,
+            z: [[0.0f64; 2]; 4],
+        }
+    }
+
+    /// The output for the next input sample (direct form II transposed).
+    #[inline]
+    pub fn step(&mut self, x: f64) -> f64 {
+        let mut input = x;
+        for k in 0..4 {
+            let s = &self.c[k];
+            let y = s.b[0] * input + self.z[k][0];
+            self.z[k][0] = s.b[1] * input - s.a[0] * y + self.z[k][1];
+            self.z[k][1] = s.b[2] * input - s.a[1] * y;
+            input = y;
+        }
+        input
+    }
+}
+
+/// Runs a cascade of sections over `x` in place, each from rest: per sample through every section
+/// of a group of four (the same arithmetic as section after section, in one pass over memory).
+pub fn sosfilt_in_place(sections: &[Biquad], x: &mut [f64]) {
+    for group in sections.chunks(Cascade::MAX_SECTIONS) {
+        let mut cascade = Cascade::new(group);
         for v in x.iter_mut() {
-            let mut input = *v;
-            for k in 0..4 {
-                let s = &c[k];
-                let y = s.b[0] * input + z[k][0];
-                z[k][0] = s.b[1] * input - s.a[0] * y + z[k][1];
-                z[k][1] = s.b[2] * input - s.a[1] * y;
-                input = y;
-            }
-            *v = input;
+            *v = cascade.step(*v);
         }
     }
 }

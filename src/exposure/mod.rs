@@ -47,6 +47,9 @@ pub use daily::{daily_exposure, DailyExposure};
 pub use filter::{ChannelWeighting, WeightingFilter};
 pub use metrics::{Metrics, RunningRms};
 
+use filter::Cascade;
+use metrics::MetricsAccumulator;
+
 /// Samples beyond this magnitude (m/s², about 100 000 g) are refused as beyond any accelerometer's
 /// range (most likely a wrong unit); it also keeps a_w⁴ far from overflow.
 pub const MAX_ABS_ACCELERATION_M_S2: f64 = 1e6;
@@ -294,21 +297,28 @@ fn evaluate_inner(
             "an acceleration signal needs two or more samples",
         ));
     }
-    if let Some(i) = signal.iter().position(|v| !v.is_finite()) {
-        return Err(InputError::new(format!(
-            "sample {i} of the acceleration is {}, not a finite number",
-            signal[i]
-        )));
-    }
-    if let Some(i) = signal
+    // Every sample finite and within range: a branch-free fold the compiler vectorises, and the
+    // culprit looked for only when there is one.
+    let in_range = signal
         .iter()
-        .position(|v| v.abs() > MAX_ABS_ACCELERATION_M_S2)
-    {
-        return Err(InputError::new(format!(
-            "sample {i} of the acceleration is {} m/s², beyond any accelerometer's range",
-            signal[i]
-        ))
-        .hint("check the unit of the values (m/s² or g) and the column"));
+        .fold(true, |ok, v| ok & (v.abs() <= MAX_ABS_ACCELERATION_M_S2));
+    if !in_range {
+        let (i, v) = signal
+            .iter()
+            .copied()
+            .enumerate()
+            .find(|(_, v)| !(v.abs() <= MAX_ABS_ACCELERATION_M_S2))
+            .unwrap_or_default();
+        return Err(if v.is_finite() {
+            InputError::new(format!(
+                "sample {i} of the acceleration is {v} m/s², beyond any accelerometer's range"
+            ))
+            .hint("check the unit of the values (m/s² or g) and the column")
+        } else {
+            InputError::new(format!(
+                "sample {i} of the acceleration is {v}, not a finite number"
+            ))
+        });
     }
     let band = Band::for_rate(sample_rate_hz)?;
     let mut warnings = Vec::new();
@@ -336,8 +346,7 @@ fn evaluate_inner(
         band.upper_edge_hz
     };
     let filter = WeightingFilter::design(weighting, sample_rate_hz, pass_hz);
-    let weighted = filter.apply_owned(signal, mean);
-    let m = metrics::metrics(&weighted, filter.internal_rate_hz);
+    let (m, weighted) = weigh_and_measure(&filter, signal, mean, keep);
     let exposure = Exposure {
         weighting,
         sample_rate_hz,
@@ -349,16 +358,59 @@ fn evaluate_inner(
         mtvv_running_rms: RunningRms::Linear,
         warnings,
     };
-    let signal = keep.then(|| WeightedSignal {
+    let signal = weighted.map(|values| WeightedSignal {
         sample_rate_hz: filter.internal_rate_hz,
         running_rms: metrics::running_rms_linear(
-            &weighted,
+            &values,
             filter.internal_rate_hz,
             metrics::RUNNING_RMS_TAU_S,
         ),
-        values: weighted,
+        values,
     });
     Ok((exposure, signal))
+}
+
+/// Weights `x − offset` and measures it in one pass: each weighted sample goes from the sections
+/// straight into a [`MetricsAccumulator`] (the same arithmetic as [`metrics::metrics`] of the
+/// stored signal, to the bit), so a long record is neither written back nor read again. The
+/// weighted signal is kept (in `x`'s memory) only when `keep`. A record that needs interpolation
+/// is centred and interpolated first, as [`WeightingFilter::apply_owned`] does.
+fn weigh_and_measure(
+    filter: &WeightingFilter,
+    mut x: Vec<f64>,
+    offset: f64,
+    keep: bool,
+) -> (Metrics, Option<Vec<f64>>) {
+    let rate = filter.internal_rate_hz;
+    if filter.sections.len() > Cascade::MAX_SECTIONS {
+        let weighted = filter.apply_owned(x, offset);
+        return (metrics::metrics(&weighted, rate), keep.then_some(weighted));
+    }
+    let offset = match &filter.interpolator {
+        Some(i) => {
+            if offset != 0.0 {
+                x.iter_mut().for_each(|v| *v -= offset);
+            }
+            x = i.apply(&x);
+            0.0
+        }
+        None => offset,
+    };
+    let mut cascade = Cascade::new(&filter.sections);
+    let mut acc = MetricsAccumulator::new(rate);
+    if keep {
+        for v in x.iter_mut() {
+            let y = cascade.step(*v - offset);
+            acc.push(y);
+            *v = y;
+        }
+        (acc.finish(), Some(x))
+    } else {
+        for &v in &x {
+            acc.push(cascade.step(v - offset));
+        }
+        (acc.finish(), None)
+    }
 }
 
 #[cfg(test)]
@@ -378,6 +430,44 @@ mod tests {
         assert_eq!(band_nominal_hz(-3), 0.5);
         assert_eq!(band_nominal_hz(15), 31.5);
         assert_eq!(band_nominal_hz(19), 80.0);
+    }
+
+    #[test]
+    fn the_one_pass_evaluation_equals_weighting_then_measuring_to_the_bit() {
+        // The reference is the plain two-step chain: centre, interpolate if slow, sosfilt over the
+        // stored signal, then metrics() of it. At 1 kHz (no interpolation; Wk has four sections,
+        // Wd three) and at 400 Hz (interpolated to 1200 Hz); with and without the signal kept.
+        for (fs, w) in [
+            (1000.0, ChannelWeighting::Wk),
+            (1000.0, ChannelWeighting::Wd),
+            (400.0, ChannelWeighting::Wc),
+        ] {
+            let x: Vec<f64> = (0..(7.3 * fs) as usize)
+                .map(|i| {
+                    let t = i as f64 / fs;
+                    9.81 + 0.6 * (2.0 * std::f64::consts::PI * 4.7 * t).sin()
+                        + if (3.0..3.2).contains(&t) { 5.0 } else { 0.0 }
+                        + 0.05 * ((i * 7919 % 1000) as f64 / 1000.0 - 0.5)
+                })
+                .collect();
+            let mean = x.iter().sum::<f64>() / x.len() as f64;
+            let band = Band::for_rate(fs).unwrap();
+            let pass = if band.full {
+                0.45 * fs
+            } else {
+                band.upper_edge_hz
+            };
+            let filter = WeightingFilter::design(w, fs, pass);
+            let centred: Vec<f64> = x.iter().map(|v| v - mean).collect();
+            let reference_signal = filter.apply(&centred);
+            let reference = metrics::metrics(&reference_signal, filter.internal_rate_hz);
+            let (e, signal) = evaluate_with_signal(&x, fs, w, Options::default()).unwrap();
+            assert_eq!(e.metrics, reference, "{fs} {w}");
+            assert_eq!(signal.values, reference_signal, "{fs} {w}");
+            let owned = evaluate_owned(x.clone(), fs, w, Options::default()).unwrap();
+            assert_eq!(owned.metrics, reference, "{fs} {w}");
+            assert_eq!(e.mean_removed_m_s2, mean);
+        }
     }
 
     #[test]
