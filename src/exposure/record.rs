@@ -220,6 +220,45 @@ fn parse_number(field: &[u8]) -> Option<f64> {
     }
 }
 
+/// Eight ASCII digits `s[..8]` as their value, or `None` if any byte is not a digit (eight at once:
+/// the SWAR method of Lemire's fast_float; `s[0]` is the most significant digit).
+#[inline]
+fn eight_digits(s: &[u8]) -> Option<u64> {
+    let v = u64::from_le_bytes(s.get(..8)?.try_into().ok()?);
+    if (v.wrapping_add(0x4646_4646_4646_4646) | v.wrapping_sub(0x3030_3030_3030_3030))
+        & 0x8080_8080_8080_8080
+        != 0
+    {
+        return None;
+    }
+    let mut x = v.wrapping_sub(0x3030_3030_3030_3030);
+    x = x.wrapping_mul(10).wrapping_add(x >> 8);
+    x = (x & 0x0000_00FF_0000_00FF)
+        .wrapping_mul(100 + (1_000_000 << 32))
+        .wrapping_add(((x >> 16) & 0x0000_00FF_0000_00FF).wrapping_mul(1 + (10_000 << 32)))
+        >> 32;
+    Some(x & 0xFFFF_FFFF)
+}
+
+/// Digits from `s[i]` on, accumulated into `mantissa` (wrapping: the caller refuses more than 19
+/// digits, where it could): the new position.
+#[inline]
+fn digits(s: &[u8], mut i: usize, mantissa: &mut u64) -> usize {
+    while let Some(d8) = eight_digits(&s[i..]) {
+        *mantissa = mantissa.wrapping_mul(100_000_000).wrapping_add(d8);
+        i += 8;
+    }
+    while let Some(&c) = s.get(i) {
+        let d = c.wrapping_sub(b'0');
+        if d > 9 {
+            break;
+        }
+        *mantissa = mantissa.wrapping_mul(10).wrapping_add(u64::from(d));
+        i += 1;
+    }
+    i
+}
+
 /// The fast path of [`parse_number`] on a prefix of `s`: the value and the bytes it took, or `None`
 /// where the fast path does not apply (the caller then falls back to the standard library).
 fn fast_number(s: &[u8]) -> Option<(f64, usize)> {
@@ -228,26 +267,19 @@ fn fast_number(s: &[u8]) -> Option<(f64, usize)> {
         Some(b'+') => (1, false),
         _ => (0, false),
     };
-    let (mut mantissa, mut exp10, mut digits) = (0u64, 0i32, 0usize);
-    let mut fraction = false;
-    while i < s.len() {
-        match s[i] {
-            c @ b'0'..=b'9' => {
-                if mantissa >= 100_000_000_000_000_000 {
-                    return None;
-                }
-                mantissa = mantissa * 10 + u64::from(c - b'0');
-                digits += 1;
-                if fraction {
-                    exp10 -= 1;
-                }
-            }
-            b'.' if !fraction => fraction = true,
-            _ => break,
-        }
-        i += 1;
+    let mut mantissa = 0u64;
+    let start = i;
+    i = digits(s, i, &mut mantissa);
+    let mut count = i - start;
+    let mut exp10 = 0i32;
+    if s.get(i) == Some(&b'.') {
+        let fraction = i + 1;
+        i = digits(s, fraction, &mut mantissa);
+        count += i - fraction;
+        exp10 = -((i - fraction) as i32);
     }
-    if digits == 0 {
+    // At most 19 digits cannot have wrapped (10^19 < 2^64).
+    if count == 0 || count > 19 {
         return None;
     }
     if i < s.len() && (s[i] == b'e' || s[i] == b'E') {
@@ -291,8 +323,7 @@ fn fast_number(s: &[u8]) -> Option<(f64, usize)> {
 
 /// Parses the rows of one chunk into `columns[k][row]` (one slice per field, as long as the chunk
 /// has lines).
-fn parse_chunk(text: &str, fields: usize, columns: &mut [&mut [f64]]) -> Chunk {
-    let bytes = text.as_bytes();
+fn parse_chunk(bytes: &[u8], fields: usize, columns: &mut [&mut [f64]]) -> Chunk {
     let (mut lines, mut rows, mut first_blank) = (0usize, 0usize, None);
     let mut pos = 0;
     while pos < bytes.len() {
@@ -378,18 +409,18 @@ fn parse_chunk(text: &str, fields: usize, columns: &mut [&mut [f64]]) -> Chunk {
     }
 }
 
-/// Byte ranges of `text` split after newlines into about `n` pieces.
-fn split_chunks(text: &str, n: usize) -> Vec<&str> {
-    let target = (text.len() / n.max(1)).max(1 << 16);
-    let bytes = text.as_bytes();
+/// `bytes` split after newlines into about `n` pieces.
+fn split_chunks(bytes: &[u8], n: usize) -> Vec<&[u8]> {
+    let target = (bytes.len() / n.max(1)).max(1 << 16);
     let mut out = Vec::new();
     let mut start = 0;
-    while start < text.len() {
-        let mut end = (start + target).min(text.len());
-        while end < text.len() && bytes[end - 1] != b'\n' {
-            end += 1;
-        }
-        out.push(&text[start..end]);
+    while start < bytes.len() {
+        let end = (start + target).min(bytes.len());
+        let end = match memchr::memchr(b'\n', &bytes[end - 1..]) {
+            Some(k) => end + k,
+            None => bytes.len(),
+        };
+        out.push(&bytes[start..end]);
         start = end;
     }
     out
@@ -398,12 +429,27 @@ fn split_chunks(text: &str, n: usize) -> Vec<&str> {
 impl Record {
     /// Parses and validates a record's text (see the module docs).
     pub fn parse(text: &str, source: &str) -> Result<Record, InputError> {
+        Record::parse_bytes(text.as_bytes(), source)
+    }
+
+    /// [`Record::parse`] of a file's bytes as read (or mapped): the header must be UTF-8; the rows
+    /// are read as ASCII numbers, and a field that is not one (whatever its bytes) is refused
+    /// with its line and column.
+    pub fn parse_bytes(bytes: &[u8], source: &str) -> Result<Record, InputError> {
         let at = |line: usize| Location::new(source).line(line);
-        let text = text.strip_prefix('\u{feff}').unwrap_or(text);
-        let (header_line, body) = match text.find('\n') {
-            Some(i) => (&text[..i], &text[i + 1..]),
-            None => (text, ""),
+        let bytes = bytes.strip_prefix(b"\xEF\xBB\xBF").unwrap_or(bytes);
+        let (header_bytes, body) = match memchr::memchr(b'\n', bytes) {
+            Some(i) => (&bytes[..i], &bytes[i + 1..]),
+            None => (bytes, &[][..]),
         };
+        let header_line = std::str::from_utf8(header_bytes).map_err(|e| {
+            InputError::new(format!(
+                "the header is not UTF-8 text (byte {} of line 1)",
+                e.valid_up_to() + 1
+            ))
+            .at(at(1))
+            .hint("save the record as plain UTF-8 (or ASCII) text")
+        })?;
         let names: Vec<&str> = header_line
             .strip_suffix('\r')
             .unwrap_or(header_line)
@@ -443,9 +489,7 @@ impl Record {
         // (blank lines are allowed only at the end, so line and row offsets agree).
         let line_counts: Vec<usize> = pieces
             .par_iter()
-            .map(|p| {
-                memchr::memchr_iter(b'\n', p.as_bytes()).count() + usize::from(!p.ends_with('\n'))
-            })
+            .map(|p| memchr::memchr_iter(b'\n', p).count() + usize::from(!p.ends_with(b"\n")))
             .collect();
         let total_lines: usize = line_counts.iter().sum();
         let mut all_columns = vec![vec![0.0f64; total_lines]; fields];
@@ -514,7 +558,7 @@ impl Record {
         }
         let time = all_columns.remove(0);
         let values = all_columns;
-        let mut steps = Vec::with_capacity(n - 1);
+        let mut sorted = Vec::with_capacity(n - 1);
         for i in 1..n {
             let dt = time[i] - time[i - 1];
             if dt <= 0.0 {
@@ -536,17 +580,17 @@ impl Record {
                     "sort the rows by time, or split the record where the clock was reset"
                 }));
             }
-            steps.push(dt);
+            sorted.push(dt);
         }
-        let mut sorted = steps.clone();
         let mid = sorted.len() / 2;
         let median = *sorted.select_nth_unstable_by(mid, f64::total_cmp).1;
         let mut worst = 0.0f64;
-        for (i, dt) in steps.iter().enumerate() {
+        for (i, pair) in time.windows(2).enumerate() {
+            let dt = pair[1] - pair[0];
             let deviation = (dt - median).abs() / median;
             if deviation > STEP_TOLERANCE {
                 let location = at(i + 3).field("time_s");
-                return Err(if *dt > 1.5 * median {
+                return Err(if dt > 1.5 * median {
                     InputError::new(format!(
                         "samples are missing: a gap of {dt} s between {} and {} (lines {} and {}), where the record steps by {median} s",
                         time[i], time[i + 1], i + 2, i + 3
@@ -808,6 +852,76 @@ mod tests {
         }
         assert!(parse_number(b"nan").unwrap().is_nan());
         assert!(parse_number(b"inf").unwrap().is_infinite());
+    }
+
+    #[test]
+    fn the_eight_digit_fast_path_parses_as_the_standard_library_does() {
+        // The formats loggers and np.savetxt write (%.6f, %.9g, %.17g, %e), with digit runs of
+        // every length around the eight-at-once step (7, 8, 9, 16, 17, 19, 20 digits), against
+        // str::parse to the bit; a simple generator, no crate.
+        let mut state = 0x2545_f491_4f6c_dd1du64;
+        let mut next = || {
+            state ^= state << 13;
+            state ^= state >> 7;
+            state ^= state << 17;
+            state
+        };
+        let mut texts: Vec<String> = [
+            "12345678",
+            "123456789",
+            "1234567.8",
+            "0.12345678",
+            "0.123456789",
+            "-0.00000000",
+            "99999999.99999999",
+            "1234567890123456789",
+            "12345678901234567890",
+            "0.1234567890123456789",
+            "1.2345678e-05",
+            "00000000.00000001",
+            "4503599627370497",
+            "9007199254740993",
+            "12345678.",
+            ".12345678",
+            "1234567a",
+            "12345678a",
+            "1.23456789x",
+        ]
+        .iter()
+        .map(|s| s.to_string())
+        .collect();
+        for _ in 0..20_000 {
+            let bits = next();
+            let magnitude = 10f64.powi((bits % 13) as i32 - 6);
+            let v = (bits >> 11) as f64 / (1u64 << 53) as f64
+                * magnitude
+                * if bits & 1 == 1 { -1.0 } else { 1.0 };
+            texts.push(format!("{v:.6}"));
+            texts.push(format!("{v:.9e}"));
+            texts.push(format!("{v}"));
+            texts.push(format!("{:.*}", (bits % 20) as usize, v));
+        }
+        for text in &texts {
+            let expected = text.parse::<f64>().ok();
+            let got = parse_number(text.as_bytes());
+            assert_eq!(got.map(f64::to_bits), expected.map(f64::to_bits), "{text}");
+        }
+    }
+
+    #[test]
+    fn bytes_that_are_not_numbers_are_refused_with_their_line() {
+        let e =
+            Record::parse_bytes(b"time_s,seat_z_m_s2\n0,1\n0.5,\xff1\n1,1\n", "r.csv").unwrap_err();
+        let location = e.location.clone().unwrap();
+        assert_eq!(
+            (location.line, location.field.as_deref()),
+            (Some(3), Some("seat_z_m_s2"))
+        );
+        let e = Record::parse_bytes(b"time_s,seat_\xff\n0,1\n", "r.csv").unwrap_err();
+        assert!(e.message.contains("UTF-8"), "{e}");
+        // The byte-order mark is skipped.
+        let r = Record::parse_bytes(b"\xEF\xBB\xBFtime_s,seat_z_m_s2\n0,1\n0.5,2\n", "r.csv");
+        assert_eq!(r.unwrap().values[0], vec![1.0, 2.0]);
     }
 
     #[test]
