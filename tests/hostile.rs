@@ -433,3 +433,39 @@ fn a_report_with_more_frequencies_than_its_figures_can_draw_is_refused() {
     );
     assert!(!out.exists(), "no partial report");
 }
+
+#[test]
+fn exposure_records_go_through_the_bounded_reader() {
+    // `exposure FILE` and `plot exposure --record FILE`: a device, a directory and a FIFO are
+    // refused as bad input before any read (a FIFO without a writer would block forever, and
+    // /dev/zero never ends).
+    refused(&["exposure", "/dev/zero"], &["/dev/zero", "device"]);
+    let dir = scratch("hostile-records");
+    let d = dir.to_string_lossy().into_owned();
+    refused(&["exposure", &d], &["directory", "regular files"]);
+    let out = dir.join("r.svg").to_string_lossy().into_owned();
+    refused(
+        &["plot", "exposure", "--record", "/dev/zero", "--out", &out],
+        &["/dev/zero", "device"],
+    );
+    assert!(!Path::new(&out).exists(), "a partial figure was written");
+    #[cfg(unix)]
+    {
+        let fifo = dir.join("record.csv");
+        if Command::new("mkfifo")
+            .arg(&fifo)
+            .status()
+            .is_ok_and(|s| s.success())
+        {
+            let f = fifo.to_string_lossy().into_owned();
+            refused(&["exposure", &f], &["named pipe"]);
+        }
+    }
+    // A record that is not text at all is refused with its line, not read as garbage.
+    let binary = dir.join("binary.csv");
+    std::fs::write(&binary, b"time_s,seat_z_m_s2\n0,1\n\x00\xff\xfe,1\n").unwrap();
+    refused(
+        &["exposure", &binary.to_string_lossy()],
+        &["binary.csv:3", "not a finite number"],
+    );
+}

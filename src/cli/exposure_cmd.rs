@@ -45,15 +45,10 @@ pub struct LoadedRecord {
 impl RecordOptions {
     /// Reads `path` and resolves every channel's unit and axis, asking for the flags where needed.
     pub fn load(&self, path: &str) -> Result<LoadedRecord, CliError> {
-        let text = std::fs::read_to_string(path).map_err(|e| {
-            CliError::from(
-                InputError::new(format!("cannot read the record `{path}`: {e}"))
-                    .at(Location::new(path))
-                    .hint("check the path of the CSV record"),
-            )
-        })?;
-        let mut record = Record::parse(&text, path)?;
-        drop(text);
+        // Regular files only, at most MAX_RECORD_BYTES, mapped when large (src/cli/files.rs).
+        let bytes = super::files::read_record(path, path)?;
+        let mut record = Record::parse_bytes(&bytes, path)?;
+        drop(bytes);
         let unit = match &self.unit {
             None => None,
             Some(u) => Some(Unit::parse(u).ok_or_else(|| {

@@ -92,46 +92,75 @@ pub fn read_input(path: &str, what: &str, flag: &str) -> Result<String, CliError
     })
 }
 
-/// [`read_input`]'s reading, with the refusal as (reason, hint) for callers that word the
-/// message themselves.
-pub fn read_input_text(path: &str) -> Result<String, (String, String)> {
-    use std::io::Read;
-    let fix = || {
-        "give the path of a regular file (relative paths start from the current directory)"
-            .to_string()
-    };
-    let metadata = std::fs::metadata(path).map_err(|e| (e.to_string(), fix()))?;
+/// A refusal to read: (reason, hint), for callers that word the message themselves.
+pub type Refusal = (String, String);
+
+fn fix_path() -> String {
+    "give the path of a regular file (relative paths start from the current directory)".to_string()
+}
+
+/// Opens `path` if it names a regular file of at most `max_bytes` (see [`read_input`]); returns the
+/// file and its length. Nothing is read, so a FIFO or a device cannot block or flood.
+fn open_regular(
+    path: &str,
+    max_bytes: u64,
+    split_hint: &str,
+) -> Result<(std::fs::File, u64), Refusal> {
+    let metadata = std::fs::metadata(path).map_err(|e| (e.to_string(), fix_path()))?;
     if !metadata.is_file() {
         return Err((
             format!(
                 "it is {}; cushionopt reads only regular files",
                 kind_of(&metadata.file_type())
             ),
-            fix(),
+            fix_path(),
         ));
     }
-    let too_big = |size: String| {
-        (
-            format!(
-                "it is {size}, more than the {} MiB cushionopt reads from one file",
-                MAX_INPUT_BYTES / (1024 * 1024)
-            ),
-            "check that this is the file you meant; split a larger table into several files"
-                .to_string(),
-        )
-    };
-    if metadata.len() > MAX_INPUT_BYTES {
-        return Err(too_big(format!("{} bytes", metadata.len())));
+    if metadata.len() > max_bytes {
+        return Err(too_big(
+            format!("{} bytes", metadata.len()),
+            max_bytes,
+            split_hint,
+        ));
     }
-    let file = std::fs::File::open(path).map_err(|e| (e.to_string(), fix()))?;
-    let mut bytes = Vec::with_capacity(metadata.len() as usize);
-    // The limit holds even for a file that grows while it is read.
-    file.take(MAX_INPUT_BYTES + 1)
+    let file = std::fs::File::open(path).map_err(|e| (e.to_string(), fix_path()))?;
+    Ok((file, metadata.len()))
+}
+
+fn too_big(size: String, max_bytes: u64, split_hint: &str) -> Refusal {
+    (
+        format!(
+            "it is {size}, more than the {} MiB cushionopt reads from one file",
+            max_bytes / (1024 * 1024)
+        ),
+        format!("check that this is the file you meant; {split_hint}"),
+    )
+}
+
+/// Reads at most `max_bytes` (+1, to notice a file that grew past the limit while it was read).
+fn read_bounded(
+    file: std::fs::File,
+    len: u64,
+    max_bytes: u64,
+    split_hint: &str,
+) -> Result<Vec<u8>, Refusal> {
+    use std::io::Read;
+    let mut bytes = Vec::with_capacity(len as usize + 1);
+    file.take(max_bytes + 1)
         .read_to_end(&mut bytes)
-        .map_err(|e| (e.to_string(), fix()))?;
-    if bytes.len() as u64 > MAX_INPUT_BYTES {
-        return Err(too_big("larger than that".into()));
+        .map_err(|e| (e.to_string(), fix_path()))?;
+    if bytes.len() as u64 > max_bytes {
+        return Err(too_big("larger than that".into(), max_bytes, split_hint));
     }
+    Ok(bytes)
+}
+
+/// [`read_input`]'s reading, with the refusal as (reason, hint) for callers that word the
+/// message themselves.
+pub fn read_input_text(path: &str) -> Result<String, Refusal> {
+    let split = "split a larger table into several files";
+    let (file, len) = open_regular(path, MAX_INPUT_BYTES, split)?;
+    let bytes = read_bounded(file, len, MAX_INPUT_BYTES, split)?;
     String::from_utf8(bytes).map_err(|e| {
         let offset = e.utf8_error().valid_up_to();
         let text = String::from_utf8_lossy(&e.as_bytes()[..offset]).into_owned();
@@ -143,4 +172,75 @@ pub fn read_input_text(path: &str) -> Result<String, (String, String)> {
             "save the file as plain UTF-8 text".to_string(),
         )
     })
+}
+
+/// The most bytes `exposure` and `plot exposure` read from one accelerometer record (2 GiB):
+/// twelve hours of three channels at 1 kHz as a logger writes them (about 49 bytes a row), which
+/// take about 3.5 GB of memory to evaluate. The other inputs' [`MAX_INPUT_BYTES`] would refuse
+/// a record of 90 minutes.
+pub const MAX_RECORD_BYTES: u64 = 2 * 1024 * 1024 * 1024;
+
+/// Records from this size on are memory-mapped rather than read (below it a read costs nothing
+/// worth saving).
+const MAP_FROM_BYTES: u64 = 1024 * 1024;
+
+/// The bytes of an accelerometer record, mapped or read.
+pub enum RecordBytes {
+    /// A memory map of the whole file.
+    Mapped(memmap2::Mmap),
+    /// The file read into memory.
+    Read(Vec<u8>),
+}
+
+impl std::ops::Deref for RecordBytes {
+    type Target = [u8];
+    fn deref(&self) -> &[u8] {
+        match self {
+            RecordBytes::Mapped(m) => m,
+            RecordBytes::Read(v) => v,
+        }
+    }
+}
+
+/// Reads an accelerometer record through the same checks as [`read_input`] (regular files only,
+/// nothing read from a FIFO or device), with the larger bound [`MAX_RECORD_BYTES`]. The bytes are
+/// not checked as UTF-8 here: the record's parser reads numbers from bytes and names the line of
+/// anything that is not one.
+///
+/// A record of a megabyte or more is memory-mapped (read-only, private, populated at once): a
+/// one-hour 1 kHz record is 177 MB, and reading it costs a copy of every byte into freshly
+/// zeroed memory, about 0.2 s, against 0.02 s for the map (docs/performance.md). The map is
+/// exactly the length the file had when it was opened, so a file growing meanwhile stays within
+/// the bound. Its one hazard: another program truncating the file while cushionopt evaluates it
+/// (docs/reliability.md). Where mapping fails (a file system without it), the file is read.
+pub fn read_record(path: &str, flag: &str) -> Result<RecordBytes, CliError> {
+    let split = "split a longer record into parts and evaluate each";
+    let refusal = |(reason, hint): Refusal| -> CliError {
+        InputError::new(format!(
+            "cannot read the record `{}`: {reason}",
+            super::output::escape_controls(path)
+        ))
+        .at(Location::new(flag))
+        .hint(hint)
+        .into()
+    };
+    let (file, len) = open_regular(path, MAX_RECORD_BYTES, split).map_err(refusal)?;
+    if len >= MAP_FROM_BYTES {
+        // SAFETY: the map is read-only and private, and nothing in cushionopt writes the file.
+        // Memory mapping is unsafe in Rust because another process could change or truncate the
+        // file while it is mapped; a truncation makes reads past the new end fault (SIGBUS).
+        // That is the documented hazard above, accepted for the speed of large records.
+        let mapped = unsafe {
+            memmap2::MmapOptions::new()
+                .len(len as usize)
+                .populate()
+                .map(&file)
+        };
+        if let Ok(map) = mapped {
+            return Ok(RecordBytes::Mapped(map));
+        }
+    }
+    read_bounded(file, len, MAX_RECORD_BYTES, split)
+        .map(RecordBytes::Read)
+        .map_err(refusal)
 }
