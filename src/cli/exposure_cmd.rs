@@ -1,10 +1,11 @@
 //! `cushionopt exposure FILE`: the ISO 2631-1 evaluation of a measured accelerometer record.
 
-use super::output::{self, check_finite, exact, human, Format};
+use super::output::{self, check_finite, human, Cell, Column, Format, Table};
 use super::{CliError, FormatArgs};
 use clap::Args;
 use cushionopt::error::{InputError, Location};
 use cushionopt::exposure::daily::{DailyExposure, GUIDANCE_NOTE};
+use cushionopt::exposure::metrics::{CREST_FACTOR_LIMIT, MTVV_RATIO_LIMIT, VDV_RATIO_LIMIT};
 use cushionopt::exposure::record::{Axis, Channel, Record, Unit};
 use cushionopt::exposure::{self, Exposure, Options, WeightedSignal};
 use rayon::prelude::*;
@@ -288,96 +289,118 @@ pub fn run(a: &ExposureArgs) -> Result<String, CliError> {
             });
             Ok(doc.to_string() + "\n")
         }
-        Format::Csv => {
-            let header: Vec<String> = [
-                "name",
-                "axis",
-                "weighting",
-                "a_w_m_s2",
-                "mtvv_m_s2",
-                "vdv_m_s175",
-                "peak_m_s2",
-                "crest_factor",
-                "mtvv_ratio",
-                "vdv_ratio",
-                "evdv_m_s175",
-                "mtvv_time_s",
-                "mtvv_exponential_m_s2",
-                "peak_time_s",
-                "rms_underestimates",
-                "comfort",
-                "daily_duration_s",
-                "a8_m_s2",
-                "daily_vdv_m_s175",
-                "health_zone",
-                "health_zone_b1",
-                "health_zone_b2",
-                "eu_a8",
-                "eu_vdv",
-                "band_low_hz",
-                "band_high_hz",
-            ]
-            .iter()
-            .map(|s| s.to_string())
-            .collect();
-            let opt = |x: Option<f64>| x.map_or(String::new(), exact);
-            let rows: Vec<Vec<String>> = loaded
-                .channels
-                .iter()
-                .zip(&results)
-                .map(|(c, (e, d))| {
-                    let m = &e.metrics;
-                    let mut r = vec![
-                        c.name.clone(),
-                        c.axis.name().to_string(),
-                        e.weighting.name().to_string(),
-                        exact(m.a_w_m_s2),
-                        exact(m.mtvv_m_s2),
-                        exact(m.vdv_m_s175),
-                        exact(m.peak_m_s2),
-                        opt(m.crest_factor),
-                        opt(m.mtvv_ratio),
-                        opt(m.vdv_ratio),
-                        exact(m.evdv_m_s175),
-                        exact(m.mtvv_time_s),
-                        exact(m.mtvv_exponential_m_s2),
-                        exact(m.peak_time_s),
-                        m.rms_underestimates().to_string(),
-                        e.comfort.clone(),
-                    ];
-                    match d {
-                        Some(d) => r.extend([
-                            exact(d.duration_s),
-                            exact(d.a8_m_s2),
-                            exact(d.vdv_m_s175),
-                            d.health_zone.name().to_string(),
-                            d.health_zone_b1.name().to_string(),
-                            d.health_zone_b2.name().to_string(),
-                            d.eu_a8.name().to_string(),
-                            d.eu_vdv.name().to_string(),
-                        ]),
-                        None => r.extend(std::iter::repeat_n(String::new(), 8)),
-                    }
-                    r.extend([exact(e.band.low_hz), exact(e.band.high_hz)]);
-                    r
-                })
-                .collect();
-            Ok(output::csv(&header, &rows))
-        }
-        Format::Table => Ok(table(&loaded, &results, duration)),
+        Format::Csv => Ok(metrics_table(&loaded, &results, false).csv()),
+        Format::Table => Ok(table(&loaded, &results, duration, a.format.wide)),
     }
+}
+
+/// One row per channel, one column per metric, described as data for the table engine
+/// (src/cli/output.rs): the CSV keys are the SI names scripts know (`a_w_m_s2`, …, as in the
+/// JSON), the table shows headings over their units. `for_people` words the r.m.s. verdict and
+/// leaves out the daily columns when no `--daily` was given (CSV keeps every column).
+fn metrics_table(
+    loaded: &LoadedRecord,
+    results: &[(Exposure, Option<DailyExposure>)],
+    for_people: bool,
+) -> Table {
+    let daily = !for_people || results.iter().any(|(_, d)| d.is_some());
+    let hours = |c: Column| Column {
+        unit: "h".into(),
+        scale: 1.0 / 3600.0,
+        ..c
+    };
+    let mut columns = vec![
+        Column::text("name").key(),
+        Column::text("axis").key(),
+        Column::text("weighting").labelled("W").key(),
+        Column::number_keyed("a_w_m_s2", "a_w", "m/s2"),
+        Column::number_keyed("mtvv_m_s2", "MTVV", "m/s2"),
+        Column::number_keyed("vdv_m_s175", "VDV", "m/s1.75"),
+        Column::number_keyed("peak_m_s2", "peak", "m/s2").droppable(3),
+        Column::number_keyed("crest_factor", "crest", ""),
+        Column::number_keyed("mtvv_ratio", "MTVV/a_w", ""),
+        Column::number_keyed("vdv_ratio", "VDV/(a_w·T^¼)", ""),
+        Column::number_keyed("evdv_m_s175", "eVDV", "m/s1.75").droppable(2),
+        Column::number_keyed("mtvv_time_s", "MTVV at", "s").droppable(4),
+        Column::number_keyed("mtvv_exponential_m_s2", "MTVV exp.", "m/s2").droppable(5),
+        Column::number_keyed("peak_time_s", "peak at", "s").droppable(6),
+        Column::text("rms_underestimates").labelled("r.m.s."),
+        Column::text("comfort").droppable(1),
+    ];
+    if daily {
+        columns.extend([
+            hours(Column::number_keyed("daily_duration_s", "day", "s")).droppable(4),
+            Column::number_keyed("a8_m_s2", "A(8)", "m/s2"),
+            Column::number_keyed("daily_vdv_m_s175", "day VDV", "m/s1.75"),
+            Column::text("health_zone").labelled("caution zone"),
+            Column::text("health_zone_b1").labelled("B.1").droppable(3),
+            Column::text("health_zone_b2").labelled("B.2").droppable(3),
+            Column::text("eu_a8").labelled("EU A(8)").droppable(2),
+            Column::text("eu_vdv").labelled("EU VDV").droppable(2),
+        ]);
+    }
+    columns.extend([
+        Column::number_keyed("band_low_hz", "band from", "Hz").droppable(7),
+        Column::number_keyed("band_high_hz", "band to", "Hz").droppable(7),
+    ]);
+    let mut table = Table::new(columns);
+    for (c, (e, d)) in loaded.channels.iter().zip(results) {
+        let m = &e.metrics;
+        let verdict = match (for_people, m.rms_underestimates()) {
+            (false, u) => u.to_string(),
+            (true, true) => "underestimates".to_string(),
+            (true, false) => "sufficient".to_string(),
+        };
+        let mut row: Vec<Cell> = vec![
+            c.name.as_str().into(),
+            c.axis.name().into(),
+            e.weighting.name().into(),
+            m.a_w_m_s2.into(),
+            m.mtvv_m_s2.into(),
+            m.vdv_m_s175.into(),
+            m.peak_m_s2.into(),
+            m.crest_factor.into(),
+            m.mtvv_ratio.into(),
+            m.vdv_ratio.into(),
+            m.evdv_m_s175.into(),
+            m.mtvv_time_s.into(),
+            m.mtvv_exponential_m_s2.into(),
+            m.peak_time_s.into(),
+            verdict.into(),
+            e.comfort.as_str().into(),
+        ];
+        if daily {
+            match d {
+                Some(d) => row.extend([
+                    d.duration_s.into(),
+                    d.a8_m_s2.into(),
+                    d.vdv_m_s175.into(),
+                    d.health_zone.name().into(),
+                    d.health_zone_b1.name().into(),
+                    d.health_zone_b2.name().into(),
+                    d.eu_a8.name().into(),
+                    d.eu_vdv.name().into(),
+                ]),
+                None => row.extend(std::iter::repeat_n(Cell::Empty, 8)),
+            }
+        }
+        row.extend([e.band.low_hz.into(), e.band.high_hz.into()]);
+        table.push(row);
+    }
+    table
 }
 
 fn table(
     loaded: &LoadedRecord,
     results: &[(Exposure, Option<DailyExposure>)],
     duration: f64,
+    wide: bool,
 ) -> String {
     let record = &loaded.record;
     let e0 = &results[0].0;
     let mut out = format!(
         "# {}: {} samples at {} Hz ({} s), band {}–{} Hz{}; running r.m.s. linear, τ = 1 s\n",
-        record.source,
+        output::escape_controls(&record.source),
         record.len(),
         human(record.sample_rate_hz),
         human(duration),
@@ -389,74 +412,16 @@ fn table(
             " (limited by the sample rate)"
         }
     );
-    let mut header = vec!["metric".to_string()];
-    header.extend(
-        loaded
-            .channels
-            .iter()
-            .map(|c| format!("{} {} ({})", c.name, c.axis.name(), c.weighting.name())),
-    );
-    let opt = |x: Option<f64>| x.map_or("-".to_string(), human);
-    let mut rows: Vec<Vec<String>> = Vec::new();
-    let mut row = |label: &str, f: &dyn Fn(&Exposure, &Option<DailyExposure>) -> String| {
-        let mut r = vec![label.to_string()];
-        r.extend(results.iter().map(|(e, d)| f(e, d)));
-        rows.push(r);
-    };
-    row("a_w (m/s²)", &|e, _| human(e.metrics.a_w_m_s2));
-    row("MTVV (m/s²)", &|e, _| human(e.metrics.mtvv_m_s2));
-    row("MTVV at (s)", &|e, _| human(e.metrics.mtvv_time_s));
-    row("MTVV, exponential (m/s²)", &|e, _| {
-        human(e.metrics.mtvv_exponential_m_s2)
-    });
-    row("VDV (m/s^1.75)", &|e, _| human(e.metrics.vdv_m_s175));
-    row("eVDV = 1.4·a_w·T^¼", &|e, _| {
-        human(e.metrics.evdv_m_s175)
-    });
-    row("peak (m/s²)", &|e, _| human(e.metrics.peak_m_s2));
-    row("crest factor (limit 9)", &|e, _| {
-        opt(e.metrics.crest_factor)
-    });
-    row("MTVV/a_w (limit 1.5)", &|e, _| opt(e.metrics.mtvv_ratio));
-    row("VDV/(a_w·T^¼) (limit 1.75)", &|e, _| {
-        opt(e.metrics.vdv_ratio)
-    });
-    row("r.m.s. method", &|e, _| {
-        if e.metrics.rms_underestimates() {
-            "underestimates".to_string()
-        } else {
-            "sufficient".to_string()
-        }
-    });
-    row("comfort (Annex C)", &|e, _| e.comfort.clone());
-    if results.iter().any(|(_, d)| d.is_some()) {
-        row("daily duration (h)", &|_, d| {
-            d.as_ref()
-                .map_or("-".into(), |d| human(d.duration_s / 3600.0))
-        });
-        row("A(8) (m/s²)", &|_, d| {
-            d.as_ref().map_or("-".into(), |d| human(d.a8_m_s2))
-        });
-        row("daily VDV (m/s^1.75)", &|_, d| {
-            d.as_ref().map_or("-".into(), |d| human(d.vdv_m_s175))
-        });
-        row("caution zone B.1 / B.2", &|_, d| {
-            d.as_ref().map_or("-".into(), |d| {
-                format!("{} / {}", d.health_zone_b1.name(), d.health_zone_b2.name())
-            })
-        });
-        row("2002/44/EC A(8) / VDV", &|_, d| {
-            d.as_ref().map_or("-".into(), |d| {
-                format!("{} / {}", d.eu_a8.name(), d.eu_vdv.name())
-            })
-        });
-    }
-    out.push_str(&output::table(&header, &rows));
+    out.push_str(&metrics_table(loaded, results, true).render(wide));
+    out.push_str(&format!(
+        "# ISO 2631-1 §6.2–6.3 limits: crest {CREST_FACTOR_LIMIT}, MTVV/a_w {MTVV_RATIO_LIMIT}, VDV/(a_w·T^¼) {VDV_RATIO_LIMIT}; eVDV = 1.4·a_w·T^¼\n"
+    ));
     for (c, (e, _)) in loaded.channels.iter().zip(results) {
         if e.metrics.rms_underestimates() {
             out.push_str(&format!(
-                "# {}: the r.m.s. method underestimates this exposure ({} above the ISO 2631-1 threshold); use MTVV and VDV\n",
+                "# {} {}: the r.m.s. method underestimates this exposure ({} above the ISO 2631-1 threshold); use MTVV and VDV\n",
                 c.name,
+                c.axis.name(),
                 e.metrics.exceeded.join(", ")
             ));
         }
