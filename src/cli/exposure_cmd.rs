@@ -445,12 +445,23 @@ pub fn plot(
     let loaded = options.load(path)?;
     let index = match channel {
         None => 0,
+        // A channel by its name (the first of that name), NAME_AXIS (`seat_x`, where two
+        // columns share a name) or its whole header.
         Some(name) => loaded
             .channels
             .iter()
-            .position(|c| c.name == name)
+            .zip(&loaded.record.columns)
+            .position(|(c, h)| {
+                c.name == name
+                    || format!("{}_{}", c.name, c.axis.name()) == name
+                    || h.header == name
+            })
             .ok_or_else(|| {
-                let names: Vec<&str> = loaded.channels.iter().map(|c| c.name.as_str()).collect();
+                let names: Vec<String> = loaded
+                    .channels
+                    .iter()
+                    .map(|c| format!("{}_{}", c.name, c.axis.name()))
+                    .collect();
                 InputError::new(format!("the record has no channel `{name}`"))
                     .at(Location::new("--channel"))
                     .hint(format!("choose from: {}", names.join(", ")))

@@ -64,7 +64,7 @@ pub struct PlotArgs {
     /// The accelerometer record (CSV) drawn by `plot exposure`.
     #[arg(long, value_name = "FILE")]
     pub record: Option<String>,
-    /// The record's channel drawn (exposure) [default: the first].
+    /// The record's channel drawn (exposure): its name, NAME_AXIS (`seat_x`) or its header [default: the first].
     #[arg(long, value_name = "NAME")]
     pub channel: Option<String>,
     #[command(flatten)]

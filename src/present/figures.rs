@@ -333,7 +333,7 @@ pub fn front_projections(
 }
 
 /// The weighted acceleration of one channel (`name`) against time, with its running r.m.s.
-/// (linear, τ = 1 s) and the MTVV marked by a level line and a drop line at its time. A long
+/// (linear, τ = 1 s) and the MTVV marked by a level line and a line across the plot at its time. A long
 /// record is drawn as its envelope (the minimum and maximum of each of about 3000 slices).
 pub fn exposure(
     name: &str,
@@ -383,14 +383,20 @@ pub fn exposure(
         y: vec![m.mtvv_m_s2, m.mtvv_m_s2],
     };
     let drop = Series {
-        label: format!("a_w = {:.3} m/s²", m.a_w_m_s2),
+        label: format!("a_w of the whole record = {:.3} m/s²", m.a_w_m_s2),
         x: vec![0.0, end],
         y: vec![m.a_w_m_s2, m.a_w_m_s2],
     };
+    // The drop line spans the whole plot (not 0 to the MTVV, where the dense weighted signal
+    // would hide it), so the time of the MTVV stands out above and below the signal.
+    let (lo, hi) = weighted
+        .y
+        .iter()
+        .fold((0.0f64, m.mtvv_m_s2), |(a, b), v| (a.min(*v), b.max(*v)));
     let mark = Series {
-        label: "time of the MTVV".to_string(),
+        label: format!("end of the MTVV's 1 s window, {:.2} s", m.mtvv_time_s),
         x: vec![m.mtvv_time_s, m.mtvv_time_s],
-        y: vec![0.0, m.mtvv_m_s2],
+        y: vec![lo, hi],
     };
     plot::lines(
         &format!(
