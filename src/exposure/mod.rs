@@ -307,7 +307,7 @@ fn evaluate_inner(
             .iter()
             .copied()
             .enumerate()
-            .find(|(_, v)| !(v.abs() <= MAX_ABS_ACCELERATION_M_S2))
+            .find(|(_, v)| !v.is_finite() || v.abs() > MAX_ABS_ACCELERATION_M_S2)
             .unwrap_or_default();
         return Err(if v.is_finite() {
             InputError::new(format!(
