@@ -16,6 +16,8 @@ What it does, in one run:
    --format json --daily 3h` timed as a whole process (start, read, evaluate, print), best of 3,
    against the scipy reference in this process (np.loadtxt + the evaluation; and the evaluation
    alone), best of 3.
+4. The floor: `cat FILE > /dev/null` and `wc -l FILE` on the same file (page cache warm), beside
+   the budget that 50x the reference would leave for the whole job.
 
 Run: env -u OPENBLAS_CORETYPE -u OPENBLAS_L2_SIZE bench/.venv/bin/python bench/exposure_vs_scipy.py
 """
@@ -323,6 +325,23 @@ def main():
               f"**{ours_cpu:.3f}** | |")
         print(f"runs (s): cushionopt {['%.3f' % x for x in ours_all]}, loadtxt {['%.2f' % x for x in load_all]}, "
               f"evaluation {['%.3f' % x for x in comp_all]}; load average {common.loadavg()}")
+
+        # The floor: what touching the file's bytes costs at all, as whole processes (page cache
+        # warm), against what the issue's 50x would allow cushionopt for the whole job.
+        floor = {}
+        for label, cmd in (("cat FILE > /dev/null", ["cat", str(path)]),
+                           ("wc -l FILE", ["wc", "-l", str(path)])):
+            floor[label], _, _ = common.time_process(cmd, args.repeats)
+        budget = total / 50
+        print(f"\n== The floor ({size_mb:.0f} MB, {int(seconds * 1000)} rows, {3 * int(seconds * 1000)} numbers "
+              f"to parse and weight)")
+        print("| | wall (s) |")
+        print("|---|---:|")
+        for label, t in floor.items():
+            print(f"| {label} | {t:.3f} |")
+        print(f"| 50x the scipy reference (np.loadtxt + evaluation) would need | {budget:.3f} |")
+        print(f"| cushionopt `exposure` | {ours_t:.3f} |")
+        print(f"load average {common.loadavg()}")
     if failures:
         sys.exit("FAILED: " + ", ".join(failures))
     print("\nall agreement checks passed")
