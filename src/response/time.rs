@@ -697,3 +697,43 @@ fn dense_map(system: &System, h: f64) -> Result<Dense> {
         gamma_d: e.view((0, 2 * n + m), (2 * n, m)).into_owned(),
     })
 }
+
+// ---- Sampling rules (used by `simulate` and by the route objectives) ----
+
+/// The most samples one simulation may hold (about 1 GB of output text at the limit).
+pub const MAX_SAMPLES: usize = 20_000_000;
+
+/// Default sample rate ≥ this many times the top of the band.
+pub const BAND_FACTOR_DEFAULT: f64 = 20.0;
+/// Refused below this many times the top of the band.
+pub const BAND_FACTOR_MIN: f64 = 8.0;
+/// Default samples across the shortest feature.
+pub const FEATURE_SAMPLES_DEFAULT: f64 = 10.0;
+/// Refused below this many samples across the shortest feature.
+pub const FEATURE_SAMPLES_MIN: f64 = 4.0;
+
+/// The smallest of 1, 2, 5 × 10^k not below `x`.
+fn nice_ceiling(x: f64) -> f64 {
+    let decade = 10f64.powf(x.log10().floor());
+    [1.0, 2.0, 5.0, 10.0]
+        .iter()
+        .map(|m| m * decade)
+        .find(|&r| r >= x * (1.0 - 1e-12))
+        .unwrap_or(10.0 * decade)
+}
+
+/// The default sample rate and the lowest one accepted (Hz) for a band top, a speed and the
+/// profile's shortest feature.
+pub fn sample_rate_rules(
+    band_top_hz: f64,
+    speed_m_s: f64,
+    shortest_feature_m: Option<f64>,
+) -> (f64, f64) {
+    let crossing = shortest_feature_m.map(|l| speed_m_s / l);
+    let default = (BAND_FACTOR_DEFAULT * band_top_hz)
+        .max(crossing.map_or(0.0, |c| FEATURE_SAMPLES_DEFAULT * c));
+    let minimum =
+        (BAND_FACTOR_MIN * band_top_hz).max(crossing.map_or(0.0, |c| FEATURE_SAMPLES_MIN * c));
+    (nice_ceiling(default), minimum)
+}
+

@@ -32,20 +32,15 @@ use crate::response::frf::Quantity;
 use crate::response::time::{GroundMotion, InitialState, TimeIntegrator};
 use rayon::prelude::*;
 
+// The sampling rules and the sample limit belong to the time response (the route objectives use
+// them too); re-exported here, where front ends have always found them.
+pub use crate::response::time::{
+    sample_rate_rules, BAND_FACTOR_DEFAULT, BAND_FACTOR_MIN, FEATURE_SAMPLES_DEFAULT,
+    FEATURE_SAMPLES_MIN, MAX_SAMPLES,
+};
+
 /// Default band of the time domain, Hz: the nominal range of ISO 2631-1 (as the objectives').
 pub const DEFAULT_BAND_HZ: (f64, f64) = (0.5, 80.0);
-
-/// The most samples one simulation may hold (about 1 GB of output text at the limit).
-pub const MAX_SAMPLES: usize = 20_000_000;
-
-/// Default sample rate ≥ this many times the top of the band.
-pub const BAND_FACTOR_DEFAULT: f64 = 20.0;
-/// Refused below this many times the top of the band.
-pub const BAND_FACTOR_MIN: f64 = 8.0;
-/// Default samples across the shortest feature.
-pub const FEATURE_SAMPLES_DEFAULT: f64 = 10.0;
-/// Refused below this many samples across the shortest feature.
-pub const FEATURE_SAMPLES_MIN: f64 = 4.0;
 
 /// What a simulation is asked for, besides model, cushion, profile and speed.
 #[derive(Debug, Clone, PartialEq)]
@@ -134,31 +129,6 @@ pub struct TimeResponse {
     pub ground: Vec<GroundTrace>,
     /// One series per output asked for.
     pub responses: Vec<OutputSeries>,
-}
-
-/// The smallest of 1, 2, 5 × 10^k not below `x`.
-fn nice_ceiling(x: f64) -> f64 {
-    let decade = 10f64.powf(x.log10().floor());
-    [1.0, 2.0, 5.0, 10.0]
-        .iter()
-        .map(|m| m * decade)
-        .find(|&r| r >= x * (1.0 - 1e-12))
-        .unwrap_or(10.0 * decade)
-}
-
-/// The default sample rate and the lowest one accepted (Hz) for a band top, a speed and the
-/// profile's shortest feature.
-pub fn sample_rate_rules(
-    band_top_hz: f64,
-    speed_m_s: f64,
-    shortest_feature_m: Option<f64>,
-) -> (f64, f64) {
-    let crossing = shortest_feature_m.map(|l| speed_m_s / l);
-    let default = (BAND_FACTOR_DEFAULT * band_top_hz)
-        .max(crossing.map_or(0.0, |c| FEATURE_SAMPLES_DEFAULT * c));
-    let minimum =
-        (BAND_FACTOR_MIN * band_top_hz).max(crossing.map_or(0.0, |c| FEATURE_SAMPLES_MIN * c));
-    (nice_ceiling(default), minimum)
 }
 
 /// Checks a travel speed (m/s): positive and finite.
