@@ -49,12 +49,21 @@ pub fn rank_catalog(
 /// Every objective of the evaluator for every cushion of the catalogue, in the catalogue's order
 /// (in parallel).
 pub fn evaluate_catalog(evaluator: &Evaluator, catalog: &Catalog) -> Result<Vec<Vec<f64>>> {
-    catalog
+    // Batches of a fixed size, cut by position in the catalogue (so the same at any thread
+    // count), a multiple of the route kernel's lanes; a cushion's values do not depend on its
+    // batch anyway (Evaluator::evaluate_many).
+    let batches = catalog
         .cushions
-        .par_iter()
-        .with_min_len(16)
-        .map(|c| evaluator.evaluate(c.stiffness_n_per_m, c.damping_n_s_per_m))
-        .collect::<Result<_>>()
+        .par_chunks(4 * crate::objective::route::LANES)
+        .map(|batch| {
+            let cushions: Vec<(f64, f64)> = batch
+                .iter()
+                .map(|c| (c.stiffness_n_per_m, c.damping_n_s_per_m))
+                .collect();
+            evaluator.evaluate_many(&cushions)
+        })
+        .collect::<Result<Vec<_>>>()?;
+    Ok(batches.into_iter().flatten().collect())
 }
 
 /// Ranks the cushions of `catalog` from their objective values (`values[i]` for cushion i,

@@ -310,6 +310,121 @@ impl MetricsAccumulator {
     }
 }
 
+/// [`MetricsAccumulator`] for `L` signals at once, in lock-step: lane `l` does the same arithmetic
+/// in the same order as a [`MetricsAccumulator`] fed lane `l`'s samples, so the two agree to the
+/// bit (tested), whichever signals share the other lanes. The state is laid out across the lanes
+/// (`[f64; L]`) and the comparisons are selects, so the compiler vectorises the lanes at the
+/// baseline SIMD width.
+#[derive(Debug, Clone)]
+pub struct LaneAccumulator<const L: usize> {
+    sample_rate_hz: f64,
+    alpha: f64,
+    /// The squares of the last `n_win` samples of each lane, sample i at `i % n_win`.
+    ring: Vec<[f64; L]>,
+    i: usize,
+    slot: usize,
+    s2: [f64; L],
+    s4: [f64; L],
+    peak: [f64; L],
+    peak_i: [usize; L],
+    window: [f64; L],
+    best_window: [f64; L],
+    mtvv_i: [usize; L],
+    ema: [f64; L],
+    best_ema: [f64; L],
+}
+
+impl<const L: usize> LaneAccumulator<L> {
+    /// An empty accumulator for `L` signals at `sample_rate_hz`.
+    pub fn new(sample_rate_hz: f64) -> Self {
+        LaneAccumulator {
+            sample_rate_hz,
+            alpha: (-1.0 / (RUNNING_RMS_TAU_S * sample_rate_hz)).exp(),
+            ring: vec![[0.0; L]; window_samples(sample_rate_hz, RUNNING_RMS_TAU_S)],
+            i: 0,
+            slot: 0,
+            s2: [0.0; L],
+            s4: [0.0; L],
+            peak: [0.0; L],
+            peak_i: [0; L],
+            window: [0.0; L],
+            best_window: [0.0; L],
+            mtvv_i: [0; L],
+            ema: [0.0; L],
+            best_ema: [0.0; L],
+        }
+    }
+
+    /// The next sample of each lane's weighted signal (m/s²).
+    #[inline(always)]
+    pub fn push(&mut self, v: &[f64; L]) {
+        let n_win = self.ring.len();
+        let i = self.i;
+        let slot = self.slot;
+        let full = i >= n_win;
+        let (alpha, beta) = (self.alpha, 1.0 - self.alpha);
+        let old = self.ring[slot];
+        let mut v2 = [0.0; L];
+        for l in 0..L {
+            let x = v[l] * v[l];
+            v2[l] = x;
+            self.s2[l] += x;
+            self.s4[l] += x * x;
+            let a = v[l].abs();
+            let up = a > self.peak[l];
+            self.peak_i[l] = if up { i } else { self.peak_i[l] };
+            self.peak[l] = if up { a } else { self.peak[l] };
+            self.window[l] += x;
+        }
+        if full {
+            for l in 0..L {
+                self.window[l] -= old[l];
+            }
+        }
+        self.ring[slot] = v2;
+        if slot == n_win - 1 {
+            let mut sum = [0.0; L];
+            for r in &self.ring {
+                for l in 0..L {
+                    sum[l] += r[l];
+                }
+            }
+            self.window = sum;
+        }
+        for l in 0..L {
+            let w = self.window[l].max(0.0);
+            let up = w > self.best_window[l];
+            self.mtvv_i[l] = if up { i } else { self.mtvv_i[l] };
+            self.best_window[l] = if up { w } else { self.best_window[l] };
+            self.ema[l] = alpha * self.ema[l] + beta * v2[l];
+            self.best_ema[l] = self.best_ema[l].max(self.ema[l]);
+        }
+        self.i += 1;
+        self.slot = if slot + 1 == n_win { 0 } else { slot + 1 };
+    }
+
+    /// The metrics of lane `l`'s samples pushed so far.
+    pub fn finish(&self, l: usize) -> Metrics {
+        MetricsAccumulator {
+            sample_rate_hz: self.sample_rate_hz,
+            alpha: self.alpha,
+            ring: vec![0.0; self.ring.len()],
+            i: self.i,
+            slot: self.slot,
+            s2: self.s2[l],
+            s4: self.s4[l],
+            peak: self.peak[l],
+            peak_i: self.peak_i[l],
+            window: self.window[l],
+            best_window: self.best_window[l],
+            mtvv_i: self.mtvv_i[l],
+            ema: self.ema[l],
+            best_ema: self.best_ema[l],
+        }
+        .finish()
+    }
+}
+
 #[cfg(test)]
 mod tests {
     use super::*;
@@ -453,5 +568,42 @@ mod tests {
         a.iter().for_each(|&v| acc.push(v));
         assert_eq!(acc.finish(), metrics(&a, fs));
         assert_eq!(MetricsAccumulator::new(fs).finish(), metrics(&[], fs));
+    }
+
+    #[test]
+    fn the_lane_accumulator_is_the_scalar_one_in_every_lane() {
+        // Three different signals (one of them the bit-test's burst record, one zero) in lanes of 4:
+        // each lane must give exactly what a MetricsAccumulator of its own signal gives.
+        let fs = 997.0;
+        let n = 7 * 997 + 123;
+        let signal = |lane: usize, i: usize| {
+            let t = i as f64 / fs;
+            match lane {
+                0 => {
+                    (13.0 * t).sin() * 0.2
+                        + if (2.0..2.4).contains(&t) {
+                            40.0 * (90.0 * t).cos()
+                        } else {
+                            0.0
+                        }
+                }
+                1 => 0.0,
+                2 => (i as f64 * 0.731).sin() * (1.0 + t),
+                _ => -(3.0 * t).cos(),
+            }
+        };
+        let mut lanes = LaneAccumulator::<4>::new(fs);
+        let mut scalar: Vec<MetricsAccumulator> =
+            (0..4).map(|_| MetricsAccumulator::new(fs)).collect();
+        for i in 0..n {
+            let v = [signal(0, i), signal(1, i), signal(2, i), signal(3, i)];
+            lanes.push(&v);
+            for (l, s) in scalar.iter_mut().enumerate() {
+                s.push(v[l]);
+            }
+        }
+        for (l, s) in scalar.iter().enumerate() {
+            assert_eq!(lanes.finish(l), s.finish(), "lane {l}");
+        }
     }
 }

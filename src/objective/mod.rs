@@ -577,6 +577,24 @@ impl Evaluator {
         self.values(&response, stiffness_n_per_m, damping_n_s_per_m)
     }
 
+    /// [`Evaluator::evaluate`] of several cushions `(stiffness N/m, damping N·s/m)`, in order.
+    /// The route objectives run the cushions in lock-step ([`RouteSweep::evaluate_many`]); every
+    /// value is, to the bit, the one [`Evaluator::evaluate`] gives the same cushion.
+    pub fn evaluate_many(&self, cushions: &[(f64, f64)]) -> Result<Vec<Vec<f64>>> {
+        let routes = match &self.route {
+            Some(r) => Some(r.evaluate_many(cushions)?),
+            None => None,
+        };
+        cushions
+            .iter()
+            .enumerate()
+            .map(|(i, &(k, c))| {
+                let response = self.sweep.response(k, c);
+                self.values_on_route(&response, k, c, routes.as_ref().map(|r| &r[i]))
+            })
+            .collect()
+    }
+
     /// Every objective's value for a response computed elsewhere (the direct reference) for
     /// the cushion it was computed with. A value that is not finite is an error naming the
     /// objective and the cushion.
@@ -586,19 +604,34 @@ impl Evaluator {
         stiffness_n_per_m: f64,
         damping_n_s_per_m: f64,
     ) -> Result<Vec<f64>> {
-        let system = self
-            .system
-            .with_cushion(stiffness_n_per_m, damping_n_s_per_m);
         let route = match &self.route {
             Some(r) => Some(r.evaluate(stiffness_n_per_m, damping_n_s_per_m)?),
             None => None,
         };
+        self.values_on_route(
+            response,
+            stiffness_n_per_m,
+            damping_n_s_per_m,
+            route.as_ref(),
+        )
+    }
+
+    fn values_on_route(
+        &self,
+        response: &Response,
+        stiffness_n_per_m: f64,
+        damping_n_s_per_m: f64,
+        route: Option<&RouteValues>,
+    ) -> Result<Vec<f64>> {
+        let system = self
+            .system
+            .with_cushion(stiffness_n_per_m, damping_n_s_per_m);
         let e = Evaluation {
             setting: &self.setting,
             response,
             system: &system,
             outputs: &self.sweep.outputs,
-            route: route.as_ref(),
+            route,
         };
         self.objectives
             .iter()

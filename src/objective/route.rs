@@ -28,22 +28,25 @@
 //! the matrix exponential, or an output on a ground link) the reference is used.
 //!
 //! **Sample rate.** The largest of `simulate`'s default rates over the segments (each at its speed
-//! and with its shortest feature; [`crate::study::simulate::sample_rate_rules`]), and at least the
+//! and with its shortest feature; [`crate::response::time::sample_rate_rules`]), and at least the
 //! weighting filters' internal rate ([`MIN_INTERNAL_RATE_HZ`]), so the sections run at the route's
 //! own rate without interpolation. For the 0.5–80 Hz band that is 2000 Hz, as in `simulate`.
 
 use crate::error::{Error, InputError, Location, Result};
 use crate::exposure::filter::{Biquad, ChannelWeighting, WeightingFilter, MIN_INTERNAL_RATE_HZ};
-use crate::exposure::metrics::{metrics, Metrics, MetricsAccumulator};
+use crate::exposure::metrics::{metrics, LaneAccumulator, Metrics, MetricsAccumulator};
 use crate::exposure::BAND_EDGE_FRACTION;
 use crate::load::profile::{Profile, Realisation};
 use crate::load::route::Route;
 use crate::model::system::System;
 use crate::model::{wheel, Model};
 use crate::response::frf::Quantity;
-use crate::response::time::{GroundMotion, InitialState, TimeIntegrator};
-use crate::study::simulate::{sample_rate_rules, MAX_SAMPLES};
+use crate::response::time::{GroundMotion, InitialState, ModalRecurrences, TimeIntegrator};
+use crate::response::time::{sample_rate_rules, MAX_SAMPLES};
 use num_complex::Complex64;
+
+/// Cushions run in lock-step by [`RouteSweep::evaluate_many`] (the lanes of its kernel).
+pub const LANES: usize = 4;
 
 /// ISO 2631-1 Wk as a digital filter in parallel form: `W(z) = direct + Σ_p residue_p/(z − p)`
 /// over the poles of the bilinear sections, each complex pair once (its output is twice the real
@@ -151,6 +154,9 @@ pub struct RouteSweep {
     /// Wk at the route's rate, cascaded (reference) and in parallel form (fast path).
     filter: WeightingFilter,
     parallel: ParallelWeighting,
+    /// Wk applied to each distinct ground signal (the cascade of `filter`), when every signal
+    /// starts at 0 (the lock-step kernel's condition; module documentation).
+    weighted: Option<Vec<Vec<f64>>>,
 }
 
 impl RouteSweep {
@@ -248,6 +254,10 @@ impl RouteSweep {
         let filter = WeightingFilter::design(ChannelWeighting::Wk, rate, BAND_EDGE_FRACTION * rate);
         debug_assert!(filter.interpolator.is_none());
         let parallel = ParallelWeighting::of(&filter.sections);
+        let weighted = signals
+            .iter()
+            .all(|s| s.first() == Some(&0.0))
+            .then(|| signals.iter().map(|s| filter.apply(s)).collect());
         Ok(RouteSweep {
             route: route.clone(),
             sample_rate_hz: rate,
@@ -258,6 +268,7 @@ impl RouteSweep {
             group_of,
             filter,
             parallel,
+            weighted,
         })
     }
 
@@ -275,8 +286,54 @@ impl RouteSweep {
     }
 
     /// The exposure of the sweep's DOFs for a cushion of this stiffness and damping: the fast
-    /// path where it applies, else the reference.
+    /// path where it applies, else the reference. The same values, to the bit, as
+    /// [`RouteSweep::evaluate_many`] gives this cushion in any batch.
     pub fn evaluate(&self, stiffness_n_per_m: f64, damping_n_s_per_m: f64) -> Result<RouteValues> {
+        let mut v = self.evaluate_many(&[(stiffness_n_per_m, damping_n_s_per_m)])?;
+        Ok(v.remove(0))
+    }
+
+    /// [`RouteSweep::evaluate`] of several cushions `(stiffness N/m, damping N·s/m)`, in order:
+    /// those on the fast path run [`LANES`] at a time in lock-step over the shared samples.
+    /// Each lane does its own cushion's arithmetic in the same order whichever cushions share
+    /// the other lanes (an unused lane or mode slot adds exact zeros), so every cushion's values
+    /// are the same to the bit in any batch, alone or not, at any thread count (tested).
+    pub fn evaluate_many(&self, cushions: &[(f64, f64)]) -> Result<Vec<RouteValues>> {
+        let mut out: Vec<Option<Vec<Metrics>>> = vec![None; cushions.len()];
+        let mut fast: Vec<(usize, ModalRecurrences)> = Vec::new();
+        for (i, &(k, c)) in cushions.iter().enumerate() {
+            let system = self.system.with_cushion(k, c);
+            let integrator = TimeIntegrator::new(&system, 1.0 / self.sample_rate_hz)?;
+            match integrator.modal_recurrences(&self.dofs, Quantity::Acceleration) {
+                Some(rec) if self.weighted.is_some() => fast.push((i, rec)),
+                Some(rec) => out[i] = Some(self.run_fused(&rec)),
+                None => out[i] = Some(self.reference_metrics(&integrator)?),
+            }
+        }
+        for chunk in fast.chunks(LANES) {
+            let recs: Vec<&ModalRecurrences> = chunk.iter().map(|(_, r)| r).collect();
+            let metrics = if recs.len() == 1 {
+                self.run_lanes::<1>(&recs)
+            } else {
+                self.run_lanes::<LANES>(&recs)
+            };
+            for ((i, _), m) in chunk.iter().zip(metrics) {
+                out[*i] = Some(m);
+            }
+        }
+        out.into_iter()
+            .map(|m| self.values(m.expect("every cushion is evaluated on one path")))
+            .collect()
+    }
+
+    /// The previous fast path, one cushion at a time: the modal recurrences driven by the ground
+    /// itself and Wk in parallel form inside the loop. Used where the lock-step kernel does not
+    /// apply (a ground signal that does not start at 0); kept public as a second reference.
+    pub fn evaluate_fused_weighting(
+        &self,
+        stiffness_n_per_m: f64,
+        damping_n_s_per_m: f64,
+    ) -> Result<RouteValues> {
         let system = self
             .system
             .with_cushion(stiffness_n_per_m, damping_n_s_per_m);
@@ -337,6 +394,168 @@ impl RouteSweep {
             .into_iter()
             .map(|a| metrics(&self.filter.apply(&a), self.sample_rate_hz))
             .collect())
+    }
+
+    /// The lock-step kernel for up to `L` cushions (module documentation): the modal recurrences
+    /// of each cushion driven by the Wk-weighted ground, in the shifted state f = η − next·v so
+    /// that each mode takes one input term a sample, the outputs as sums over the modes, and the
+    /// metrics. Dispatches to an AVX2 build of the same code where the CPU has it: AVX2 without
+    /// FMA changes the width of the vectors, not the operations or their order (Rust never fuses
+    /// a multiply and an add on its own), so both builds give the same bits.
+    fn run_lanes<const L: usize>(&self, recs: &[&ModalRecurrences]) -> Vec<Vec<Metrics>> {
+        #[cfg(target_arch = "x86_64")]
+        if std::arch::is_x86_feature_detected!("avx2") {
+            // SAFETY: the CPU supports AVX2, checked on the line above.
+            return unsafe { self.run_lanes_avx2::<L>(recs) };
+        }
+        self.run_lanes_body::<L>(recs)
+    }
+
+    #[cfg(target_arch = "x86_64")]
+    #[target_feature(enable = "avx2")]
+    fn run_lanes_avx2<const L: usize>(&self, recs: &[&ModalRecurrences]) -> Vec<Vec<Metrics>> {
+        self.run_lanes_body::<L>(recs)
+    }
+
+    #[inline(always)]
+    fn run_lanes_body<const L: usize>(&self, recs: &[&ModalRecurrences]) -> Vec<Vec<Metrics>> {
+        debug_assert!(!recs.is_empty() && recs.len() <= L);
+        let v = self
+            .weighted
+            .as_ref()
+            .expect("the lock-step kernel runs on the weighted ground");
+        let groups = v.len();
+        let outputs = self.dofs.len();
+        let parts: Vec<(Vec<usize>, Vec<usize>)> = recs
+            .iter()
+            .map(|rec| (0..rec.decay.len()).partition(|&r| rec.real[r]))
+            .collect();
+        let nr = parts.iter().map(|p| p.0.len()).max().unwrap_or(0);
+        let nc = parts.iter().map(|p| p.1.len()).max().unwrap_or(0);
+        // Coefficients laid out across the lanes; a lane with fewer modes keeps zeros.
+        let z = [0.0f64; L];
+        let mut d_re = vec![z; nr];
+        let mut c_re = vec![z; nr * groups];
+        let mut o_re = vec![z; outputs * nr];
+        let (mut dc_re, mut dc_im) = (vec![z; nc], vec![z; nc]);
+        let (mut cc_re, mut cc_im) = (vec![z; nc * groups], vec![z; nc * groups]);
+        let (mut oc_re, mut oc_im) = (vec![z; outputs * nc], vec![z; outputs * nc]);
+        let mut direct = vec![z; outputs * groups];
+        for (l, rec) in recs.iter().enumerate() {
+            let merged = |table: &Vec<Vec<Complex64>>, r: usize| -> Vec<Complex64> {
+                let mut out = vec![Complex64::default(); groups];
+                for (g, &grp) in self.group_of.iter().enumerate() {
+                    out[grp] += table[r][g];
+                }
+                out
+            };
+            let (real, pairs) = &parts[l];
+            let mut dsum = vec![0.0f64; outputs * groups];
+            for (i, &r) in real.iter().enumerate() {
+                let d = rec.decay[r].re;
+                let (now, next) = (merged(&rec.now, r), merged(&rec.next, r));
+                d_re[i][l] = d;
+                for g in 0..groups {
+                    c_re[i * groups + g][l] = d * next[g].re + now[g].re;
+                }
+                for o in 0..outputs {
+                    let w = rec.output[o][r].re;
+                    o_re[o * nr + i][l] = w;
+                    for g in 0..groups {
+                        dsum[o * groups + g] += w * next[g].re;
+                    }
+                }
+            }
+            for (i, &r) in pairs.iter().enumerate() {
+                let d = rec.decay[r];
+                let (now, next) = (merged(&rec.now, r), merged(&rec.next, r));
+                dc_re[i][l] = d.re;
+                dc_im[i][l] = d.im;
+                for g in 0..groups {
+                    let c = d * next[g] + now[g];
+                    cc_re[i * groups + g][l] = c.re;
+                    cc_im[i * groups + g][l] = c.im;
+                }
+                for o in 0..outputs {
+                    let w = rec.output[o][r];
+                    oc_re[o * nc + i][l] = w.re;
+                    oc_im[o * nc + i][l] = w.im;
+                    for g in 0..groups {
+                        dsum[o * groups + g] += (w * next[g]).re;
+                    }
+                }
+            }
+            for (slot, s) in direct.iter_mut().zip(&dsum) {
+                slot[l] = *s;
+            }
+        }
+        let mut fr = vec![z; nr];
+        let (mut fc_re, mut fc_im) = (vec![z; nc], vec![z; nc]);
+        let mut acc: Vec<LaneAccumulator<L>> = (0..outputs)
+            .map(|_| LaneAccumulator::new(self.sample_rate_hz))
+            .collect();
+        let mut vk = vec![0.0f64; groups];
+        for k in 0..self.samples {
+            for (g, s) in v.iter().enumerate() {
+                vk[g] = s[k];
+            }
+            for (o, a) in acc.iter_mut().enumerate() {
+                let mut y = z;
+                for (dg, &u) in direct[o * groups..(o + 1) * groups].iter().zip(&vk) {
+                    for l in 0..L {
+                        y[l] += dg[l] * u;
+                    }
+                }
+                for (c, f) in o_re[o * nr..(o + 1) * nr].iter().zip(&fr) {
+                    for l in 0..L {
+                        y[l] += c[l] * f[l];
+                    }
+                }
+                let oc = oc_re[o * nc..(o + 1) * nc]
+                    .iter()
+                    .zip(&oc_im[o * nc..(o + 1) * nc]);
+                for ((cr, ci), (er, ei)) in oc.zip(fc_re.iter().zip(&fc_im)) {
+                    for l in 0..L {
+                        y[l] += cr[l] * er[l] - ci[l] * ei[l];
+                    }
+                }
+                a.push(&y);
+            }
+            for ((f, d), c) in fr.iter_mut().zip(&d_re).zip(c_re.chunks_exact(groups.max(1))) {
+                let mut x = z;
+                for l in 0..L {
+                    x[l] = d[l] * f[l];
+                }
+                for (cg, &u) in c.iter().zip(&vk) {
+                    for l in 0..L {
+                        x[l] += cg[l] * u;
+                    }
+                }
+                *f = x;
+            }
+            for i in 0..nc {
+                let (dr, di) = (&dc_re[i], &dc_im[i]);
+                let (er, ei) = (fc_re[i], fc_im[i]);
+                let (mut xr, mut xi) = (z, z);
+                for l in 0..L {
+                    xr[l] = dr[l] * er[l] - di[l] * ei[l];
+                    xi[l] = dr[l] * ei[l] + di[l] * er[l];
+                }
+                for g in 0..groups {
+                    let u = vk[g];
+                    let (cr, ci) = (&cc_re[i * groups + g], &cc_im[i * groups + g]);
+                    for l in 0..L {
+                        xr[l] += cr[l] * u;
+                        xi[l] += ci[l] * u;
+                    }
+                }
+                fc_re[i] = xr;
+                fc_im[i] = xi;
+            }
+        }
+        (0..recs.len())
+            .map(|l| acc.iter().map(|a| a.finish(l)).collect())
+            .collect()
     }
 
     /// The fused kernel: modal recurrences, outputs, parallel-form weighting and metrics in one
