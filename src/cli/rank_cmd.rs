@@ -406,6 +406,20 @@ pub fn render(
                 s.surface,
                 human(s.speed_m_s)
             );
+            if let Some(r) = &s.route {
+                text.push_str(&format!(
+                    "# the route objectives over the route {}{}: {} m, {} s at {} Hz, seed {}, {} trips a day\n",
+                    r.source,
+                    r.name
+                        .as_ref()
+                        .map_or(String::new(), |n| format!(" (\"{n}\")")),
+                    human(r.length_m),
+                    human(r.duration_s),
+                    human(r.sample_rate_hz),
+                    r.seed,
+                    human(r.trips_per_day)
+                ));
+            }
             text.push_str(changes);
             let limited = !study.constraints.is_empty();
             if limited {
