@@ -356,6 +356,8 @@ impl<const L: usize> LaneAccumulator<L> {
     }
 
     /// The next sample of each lane's weighted signal (m/s²).
+    // Lane loops index several arrays by the lane, the form the compiler vectorises.
+    #[allow(clippy::needless_range_loop)]
     #[inline(always)]
     pub fn push(&mut self, v: &[f64; L]) {
         let n_win = self.ring.len();

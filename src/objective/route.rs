@@ -4,28 +4,47 @@
 //! [`RouteSweep::new`] does, once for every cushion, what `simulate` does before it integrates:
 //! it realises the route's profile (the same seed for every cushion), lays the chair's ground
 //! links on it with their wheels' envelopes, and samples the ground under each link at one rate.
-//! Links that see the same ground (every link without wheels) are merged into one input. For
-//! each cushion, [`RouteSweep::evaluate`] then
+//! Links that see the same ground (every link without wheels) are merged into one input. It also
+//! weights each distinct ground signal with ISO 2631-1 Wk (the pre-warped bilinear sections of
+//! [`crate::exposure::filter`] at the route's rate, cascaded): `v = W u`, shared by every cushion.
+//! For each cushion, [`RouteSweep::evaluate_many`] then
 //!
 //! 1. changes the cushion of the time-domain system (the rank-one change of K and C) and
 //!    discretises it exactly for the first-order hold ([`TimeIntegrator`], whose modal map is
 //!    checked against the matrix exponential when it is built);
-//! 2. runs the diagonal modal recurrences over the shared ground samples, forms the seat and head
-//!    accelerations at each sample, and weights them with ISO 2631-1 Wk in the same step: the
-//!    pre-warped bilinear sections of [`crate::exposure::filter`] at the route's rate, in parallel
-//!    form (the partial fractions of their product in z: a direct term and one first-order complex
-//!    recurrence per pole pair), so no section waits for the one before it;
+//! 2. runs the diagonal modal recurrences over the **weighted** ground `v` and forms the seat and
+//!    head outputs at each sample: these are the Wk-weighted accelerations. The modal map G and the
+//!    digital Wk are linear time-invariant stages of a chain from the ground, and with zero initial
+//!    state `W (G u) = G (W u)` exactly (for several ground signals, Σ_g G_g W u_g): the same
+//!    discrete-time system, so nothing is re-discretised and no partial fractions over the
+//!    system's and the weighting's poles are formed. Zero state holds because every ground signal
+//!    starts at 0 (the path starts at height 0 and is level before it); where one does not, the
+//!    previous kernel ([`RouteSweep::evaluate_fused_weighting`]: the ground itself through the
+//!    modes, Wk in parallel form in the loop) is used. Each mode is kept in the shifted state
+//!    `f = η − next·v` (η the modal coordinate, `next` its coefficient of the next input sample),
+//!    `f_{k+1} = e^{λh} f_k + (e^{λh}·next + now) v_k`, so it takes one input term a sample and the
+//!    output gains a direct term `Σ_r o_r next_r · v_k`;
 //! 3. accumulates a_w, the running r.m.s. and MTVV, VDV and the peak sample by sample
-//!    ([`MetricsAccumulator`], the same arithmetic as [`crate::exposure::metrics::metrics`]),
+//!    ([`LaneAccumulator`], the same arithmetic as [`crate::exposure::metrics::metrics`]),
 //!    so nothing of the length of the route is stored per cushion.
+//!
+//! [`LANES`] cushions run in lock-step: their coefficients and states are laid out across the
+//! lanes (`[f64; LANES]`) so the compiler vectorises the lanes (SSE2 at the baseline; an AVX2
+//! build of the same function is chosen at run time where the CPU has it: without FMA it changes
+//! the vector width only, not the operations or their order, so both give the same bits). A
+//! lane runs its own cushion's operations in the same order whichever cushions share the batch
+//! (a cushion with fewer real modes keeps zero coefficients in the slots it lacks, which add
+//! exact zeros), so a cushion's values are the same to the bit alone or in any batch, at any
+//! thread count.
 //!
 //! The result is what `simulate` followed by the exposure evaluation of its seat and head
 //! accelerations gives, without removing the record's mean (a simulation from rest has no sensor
 //! offset; the mean of a simulated acceleration is the velocity change over the trip divided by its
 //! duration, about zero). [`RouteSweep::evaluate_reference`] computes it that way — the integrator's
 //! own run, then the cascaded sections, then [`crate::exposure::metrics::metrics`] — and the tests
-//! hold the two to 1e-9. Where the fast path does not apply (a model whose modal map disagrees with
-//! the matrix exponential, or an output on a ground link) the reference is used.
+//! hold the lock-step kernel to it and to the previous kernel within 1e-9 (measured 3e-13 and
+//! 7e-12). Where the fast path does not apply (a model whose modal map disagrees with the matrix
+//! exponential, or an output on a ground link) the reference is used.
 //!
 //! **Sample rate.** The largest of `simulate`'s default rates over the segments (each at its speed
 //! and with its shortest feature; [`crate::response::time::sample_rate_rules`]), and at least the
@@ -41,8 +60,8 @@ use crate::load::route::Route;
 use crate::model::system::System;
 use crate::model::{wheel, Model};
 use crate::response::frf::Quantity;
-use crate::response::time::{GroundMotion, InitialState, ModalRecurrences, TimeIntegrator};
 use crate::response::time::{sample_rate_rules, MAX_SAMPLES};
+use crate::response::time::{GroundMotion, InitialState, ModalRecurrences, TimeIntegrator};
 use num_complex::Complex64;
 
 /// Cushions run in lock-step by [`RouteSweep::evaluate_many`] (the lanes of its kernel).
@@ -151,7 +170,8 @@ pub struct RouteSweep {
     signals: Vec<Vec<f64>>,
     /// The signal under each ground input of the system.
     group_of: Vec<usize>,
-    /// Wk at the route's rate, cascaded (reference) and in parallel form (fast path).
+    /// Wk at the route's rate, cascaded (reference, and the weighted ground) and in parallel
+    /// form (the previous kernel).
     filter: WeightingFilter,
     parallel: ParallelWeighting,
     /// Wk applied to each distinct ground signal (the cascade of `filter`), when every signal
@@ -521,7 +541,11 @@ impl RouteSweep {
                 }
                 a.push(&y);
             }
-            for ((f, d), c) in fr.iter_mut().zip(&d_re).zip(c_re.chunks_exact(groups.max(1))) {
+            for ((f, d), c) in fr
+                .iter_mut()
+                .zip(&d_re)
+                .zip(c_re.chunks_exact(groups.max(1)))
+            {
                 let mut x = z;
                 for l in 0..L {
                     x[l] = d[l] * f[l];

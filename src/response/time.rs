@@ -736,4 +736,3 @@ pub fn sample_rate_rules(
         (BAND_FACTOR_MIN * band_top_hz).max(crossing.map_or(0.0, |c| FEATURE_SAMPLES_MIN * c));
     (nice_ceiling(default), minimum)
 }
-
