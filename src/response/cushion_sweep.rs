@@ -67,7 +67,7 @@ const MODAL_PROBES: usize = 6;
 /// delay: u_o(s) = Σ_g e^(−sτ_g) Σ_r φ_r[o] ψ_r[d_g] (k_g + λ_r c_g)/(s − λ_r) (the force
 /// k_g + s c_g taken at s = λ_r, exact as in [`ModalExpansion::output_coefficients`]), and
 /// w = D⁻¹e from the residues of unit forces at the cushion's ends. Checked against the direct
-/// solve at [`MODAL_PROBES`] frequencies of the grid (relative 1e-9 of each quantity's size);
+/// solve at [`MODAL_PROBES`] frequencies of the grid (1e-9 of each vector's largest value);
 /// None when the expansion fails or disagrees, and the caller solves directly.
 fn modal_columns(system: &System, outputs: &[usize], frequency_hz: &[f64]) -> Option<Vec<Column>> {
     let expansion = ModalExpansion::new(system).ok()?;
@@ -157,16 +157,23 @@ fn modal_columns(system: &System, outputs: &[usize], frequency_hz: &[f64]) -> Op
         let alpha_ref = (e.transpose() * &u_ref)[(0, 0)];
         let beta_ref = (e.transpose() * &w_ref)[(0, 0)];
         let (u, w, alpha, beta) = column(f);
-        let close = |a: Complex64, b: Complex64| {
+        // Normwise: each quantity within 1e-9 of the largest value of its vector over all
+        // DOFs (u and α of u, w and β of w). A modal sum's rounding is relative to its largest
+        // terms, so a DOF far from the input whose response has decayed by tens of orders
+        // (mid-chain at high frequency, |u| ~ 1e-30 beside |u| ~ 1 at the ground) has no
+        // relative accuracy in either method; its share of any objective is of that size.
+        let su = u_ref.iter().map(|z| z.norm()).fold(0.0, f64::max);
+        let sw = w_ref.iter().map(|z| z.norm()).fold(0.0, f64::max);
+        let close = |a: Complex64, b: Complex64, size: f64| {
             let d = (a - b).norm();
-            d.is_finite() && d <= 1e-9 * b.norm().max(1e-300)
+            d.is_finite() && d <= 1e-9 * size.max(b.norm()).max(1e-300)
         };
         let agrees = outputs
             .iter()
             .enumerate()
-            .all(|(k, &o)| close(u[k], u_ref[o]) && close(w[k], w_ref[o]))
-            && close(alpha, alpha_ref)
-            && close(beta, beta_ref);
+            .all(|(k, &o)| close(u[k], u_ref[o], su) && close(w[k], w_ref[o], sw))
+            && close(alpha, alpha_ref, su)
+            && close(beta, beta_ref, sw);
         if !agrees {
             return None;
         }
@@ -343,6 +350,48 @@ mod tests {
             for (a, b) in fast.travel.iter().zip(&direct.travel) {
                 assert!((a - b).norm() <= 1e-9 * b.norm(), "travel {a} vs {b}");
             }
+        }
+    }
+
+    #[test]
+    fn a_mid_chain_output_whose_response_decays_by_tens_of_orders_still_sweeps_from_its_modes() {
+        // Mass 50 of a 100-mass chain: above the chain's pass band its response is ~1e-30 of
+        // the ground end's, with no relative accuracy in the modal sum; the elementwise check
+        // refused the expansion and every evaluation fell back to an LU per frequency (`whatif
+        // --sweep` on this chain took 8 s). The normwise check takes it, and the responses
+        // agree with the direct solve to 1e-9 of the largest tracked response at each frequency.
+        let sys = chain(100);
+        let outputs = [0, 1, 50, 99];
+        let grid: Vec<f64> = (0..160)
+            .map(|i| 0.5 * 160f64.powf(i as f64 / 159.0))
+            .collect();
+        assert!(modal_columns(&sys, &outputs, &grid).is_some());
+        let sweep = CushionSweep::new(&sys, &outputs, &grid).unwrap();
+        for (k, c) in [(50_000.0, 500.0), (12_000.0, 2_500.0)] {
+            let fast = sweep.response(k, c);
+            let direct = sweep.direct_response(&sys, k, c).unwrap();
+            for i in 0..grid.len() {
+                let size = direct.dof.iter().map(|d| d[i].norm()).fold(0.0, f64::max);
+                for (a, b) in fast.dof.iter().zip(&direct.dof) {
+                    assert!(
+                        (a[i] - b[i]).norm() <= 1e-9 * size,
+                        "{} vs {} at {} Hz",
+                        a[i],
+                        b[i],
+                        grid[i]
+                    );
+                }
+                let t = direct.travel[i];
+                assert!(
+                    (fast.travel[i] - t).norm() <= 1e-9 * t.norm().max(size),
+                    "travel"
+                );
+            }
+            // Where the response is not lost in rounding it keeps its relative accuracy: the
+            // peak of mass 50 (near its low-frequency resonances) to 1e-9.
+            let peak = |r: &Response| r.dof[2].iter().map(|z| z.norm()).fold(0.0, f64::max);
+            let (p, q) = (peak(&fast), peak(&direct));
+            assert!((p - q).abs() <= 1e-9 * q, "peak {p} vs {q}");
         }
     }
 }
