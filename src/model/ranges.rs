@@ -280,25 +280,52 @@ pub fn check_sweep_range(
 }
 
 /// The most model evaluations (sweep values × (catalogue cushions + 1)) one sweep may ask:
-/// about 10 s at the limit (0.4 ms each on the seed model).
+/// about 10 s at the limit on the seed model ([`SWEEP_SECONDS_PER_EVALUATION`] each).
 pub const MAX_SWEEP_EVALUATIONS: usize = 25_000;
 
-/// Refuses, before any work, a sweep beyond [`MAX_SWEEP_EVALUATIONS`], with an estimate and
-/// how to make it smaller.
-pub fn check_sweep_work(values: usize, cushions: usize) -> Result<(), InputError> {
+/// The seconds one sweep may be estimated to take ([`sweep_seconds`]) before it is refused.
+pub const MAX_SWEEP_SECONDS: f64 = 10.0;
+
+/// Seconds per cushion evaluation of a sweep on the seed model (a ranking's share: the
+/// rank-one response over the quadrature grid and the objectives, with the ranking's model
+/// built once per value), measured with the seven-cushion catalogue.
+pub const SWEEP_SECONDS_PER_EVALUATION: f64 = 4e-4;
+
+/// The estimated seconds of a sweep of `values` values, each ranking `cushions` catalogue
+/// cushions and evaluating the scenario's on a model of `dofs` DOFs: per evaluation
+/// [`SWEEP_SECONDS_PER_EVALUATION`] plus, above 40 DOFs, a peak's refinement (8 direct solves,
+/// 1e-9 n³ s each); per value, above 40 DOFs, one eigen-decomposition of the 2n-state matrix
+/// (1e-8 n³ s: faer, 1.1 s at 500 masses).
+pub fn sweep_seconds(values: usize, cushions: usize, dofs: usize) -> f64 {
+    let n3 = if dofs > 40 {
+        (dofs as f64).powi(3)
+    } else {
+        0.0
+    };
+    let per_evaluation = SWEEP_SECONDS_PER_EVALUATION + 8.0 * 1e-9 * n3;
+    let per_value = (cushions as f64 + 1.0) * per_evaluation + 1e-8 * n3;
+    values as f64 * per_value
+}
+
+/// Refuses, before any work, a sweep beyond [`MAX_SWEEP_EVALUATIONS`] or estimated
+/// ([`sweep_seconds`]) beyond [`MAX_SWEEP_SECONDS`], with the estimate and how to make it smaller.
+pub fn check_sweep_work(values: usize, cushions: usize, dofs: usize) -> Result<(), InputError> {
     let evaluations = values.saturating_mul(cushions + 1);
-    if evaluations <= MAX_SWEEP_EVALUATIONS {
+    let seconds = sweep_seconds(values, cushions, dofs);
+    if evaluations <= MAX_SWEEP_EVALUATIONS && seconds <= MAX_SWEEP_SECONDS {
         return Ok(());
     }
+    let fit = (MAX_SWEEP_EVALUATIONS / (cushions + 1))
+        .min((MAX_SWEEP_SECONDS / sweep_seconds(1, cushions, dofs)) as usize);
     Err(InputError::new(format!(
-        "{values} sweep values × {} evaluations each ({cushions} catalogue cushions and the scenario's) are {evaluations} evaluations, beyond the budget of {MAX_SWEEP_EVALUATIONS} (about {:.0} s)",
+        "{values} sweep values × {} evaluations each ({cushions} catalogue cushions and the scenario's) on a {dofs}-DOF model would take about {seconds:.0} s, beyond the budget of {MAX_SWEEP_SECONDS:.0} s ({MAX_SWEEP_EVALUATIONS} evaluations on the seed model)",
         cushions + 1,
-        evaluations as f64 * 4e-4
     ))
-    .hint(format!(
-        "ask for at most {} values, or sweep with a smaller catalogue",
-        MAX_SWEEP_EVALUATIONS / (cushions + 1)
-    )))
+    .hint(if fit >= 2 {
+        format!("ask for at most {fit} values, or sweep with a smaller catalogue")
+    } else {
+        "sweep with a smaller catalogue, or a smaller model".to_string()
+    }))
 }
 
 /// Refuses TOML integer literals that do not fit in 64 bits (`mass_kg = 9223372036854775808`),

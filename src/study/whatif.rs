@@ -66,27 +66,49 @@ pub struct SweepSpec {
     pub values: Vec<f64>,
 }
 
+/// The error for a malformed sweep `spec`, located at [`Input::Sweep`], with `hint` showing
+/// the form.
+fn sweep_error(spec: &str, hint: &str, message: &str) -> Error {
+    InputError::new(format!("{message} in `{spec}`"))
+        .at(Location::given(Input::Sweep, spec))
+        .hint(hint)
+        .into()
+}
+
+/// `TARGET=MIN..MAX:N` split into the target, the MIN and MAX texts and N (from 2 to
+/// [`MAX_SWEEP_VALUES`]); shared by [`SweepSpec::parse`] and [`BodyMassSweep::parse`].
+fn split_sweep<'a>(spec: &'a str, hint: &str) -> Result<(&'a str, &'a str, &'a str, usize)> {
+    let bad = |m: &str| sweep_error(spec, hint, m);
+    let (target, range) = spec.split_once('=').ok_or_else(|| bad("no `=`"))?;
+    let (range, n) = range.rsplit_once(':').ok_or_else(|| bad("no `:N`"))?;
+    let n: usize = n
+        .trim()
+        .parse()
+        .map_err(|_| bad("N is not a whole number"))?;
+    if !(2..=MAX_SWEEP_VALUES).contains(&n) {
+        return Err(bad(&format!("N must be from 2 to {MAX_SWEEP_VALUES}")));
+    }
+    let (lo, hi) = range.split_once("..").ok_or_else(|| bad("no `MIN..MAX`"))?;
+    Ok((target, lo, hi, n))
+}
+
+/// `n` values from `lo` to `hi`, evenly spaced, both ends included.
+fn evenly(lo: f64, hi: f64, n: usize) -> Vec<f64> {
+    (0..n)
+        .map(|i| lo + (hi - lo) * i as f64 / (n - 1) as f64)
+        .collect()
+}
+
 impl SweepSpec {
+    const HINT: &'static str =
+        "write TARGET=MIN..MAX:N, for example rear-tires.stiffness=3000..12000:10";
+
     /// Parses `TARGET=MIN..MAX:N` against a model (N values, evenly spaced, ends included;
     /// MIN and MAX plain SI numbers or with a unit). Errors are located at [`Input::Sweep`].
     pub fn parse(spec: &str, model: &crate::model::Model) -> Result<SweepSpec> {
-        let bad = |m: &str| -> Error {
-            InputError::new(format!("{m} in `{spec}`"))
-                .at(Location::given(Input::Sweep, spec))
-                .hint("write TARGET=MIN..MAX:N, for example rear-tires.stiffness=3000..12000:10")
-                .into()
-        };
-        let (target, range) = spec.split_once('=').ok_or_else(|| bad("no `=`"))?;
-        let (range, n) = range.rsplit_once(':').ok_or_else(|| bad("no `:N`"))?;
-        let n: usize = n
-            .trim()
-            .parse()
-            .map_err(|_| bad("N is not a whole number"))?;
-        if !(2..=MAX_SWEEP_VALUES).contains(&n) {
-            return Err(bad(&format!("N must be from 2 to {MAX_SWEEP_VALUES}")));
-        }
+        let bad = |m: &str| sweep_error(spec, Self::HINT, m);
+        let (target, lo, hi, n) = split_sweep(spec, Self::HINT)?;
         let parameter = Parameter::parse(target, model, Input::Sweep)?;
-        let (lo, hi) = range.split_once("..").ok_or_else(|| bad("no `MIN..MAX`"))?;
         let value = |t: &str, which: &str| {
             parameter
                 .parse_value(t)
@@ -108,10 +130,21 @@ impl SweepSpec {
         if hi <= lo {
             return Err(bad("the range is empty or reversed"));
         }
-        let values = (0..n)
-            .map(|i| lo + (hi - lo) * i as f64 / (n - 1) as f64)
-            .collect();
-        Ok(SweepSpec { parameter, values })
+        Ok(SweepSpec {
+            parameter,
+            values: evenly(lo, hi, n),
+        })
+    }
+
+    /// Whether the swept parameter is the stiffness or the damping of the model's cushion
+    /// link (then [`sweep`] takes the rank-one cushion sweep of one model).
+    pub fn sweeps_cushion(&self, model: &crate::model::Model) -> bool {
+        match &self.parameter {
+            Parameter::Stiffness(id) | Parameter::Damping(id) => model
+                .link_index(id)
+                .is_some_and(|i| model.links()[i].id == model.cushion().id),
+            _ => false,
+        }
     }
 }
 
@@ -135,35 +168,48 @@ pub struct SweepStudy {
 }
 
 /// Sweeps a parameter of the scenario's model (changes applied), evaluating the scenario's
-/// cushion and ranking the catalogue at every value.
+/// cushion (the model's cushion link, with the swept value when the parameter is the cushion's)
+/// and ranking the catalogue at every value.
+///
+/// Each value costs one ranking: one eigen-decomposition of the changed model for a large model
+/// (the modal columns of [`crate::response::cushion_sweep`]), then a rank-one update per
+/// cushion. A sweep of the cushion's own stiffness or damping changes nothing the ranking
+/// depends on, so it ranks once and evaluates the swept cushion by the rank-one update alone.
 pub fn sweep(
     scenario: &Scenario,
     question: &ObjectiveQuestion,
     spec: &SweepSpec,
 ) -> Result<SweepStudy> {
-    crate::model::ranges::check_sweep_work(spec.values.len(), scenario.catalog.cushions.len())
-        .map_err(|e| e.at(Location::given(Input::Sweep, spec.parameter.to_string())))?;
-    let cushion = &scenario.cushion;
+    if spec.sweeps_cushion(&scenario.model) {
+        return sweep_cushion(scenario, question, spec);
+    }
+    crate::model::ranges::check_sweep_work(
+        spec.values.len(),
+        scenario.catalog.cushions.len(),
+        scenario.model.masses().len(),
+    )
+    .map_err(|e| e.at(Location::given(Input::Sweep, spec.parameter.to_string())))?;
+    sweep_models(scenario, question, spec)
+}
+
+/// [`sweep`] by one changed model and one ranking per value (any parameter).
+fn sweep_models(
+    scenario: &Scenario,
+    question: &ObjectiveQuestion,
+    spec: &SweepSpec,
+) -> Result<SweepStudy> {
     let mut rows = Vec::with_capacity(spec.values.len());
     let mut objectives = Vec::new();
     for &value in &spec.values {
         let model = scenario
             .model
             .with_changes(&[Change::new(spec.parameter.clone(), value)])
-            .map_err(|e| match e {
-                Error::Input(i) => Error::Input(InputError {
-                    location: Some(Location::given(
-                        Input::Sweep,
-                        format!("{}={value}", spec.parameter),
-                    )),
-                    ..i
-                }),
-                other => other,
-            })?;
+            .map_err(|e| at_value(e, &spec.parameter, value))?;
         let ranked = rank(&model, &scenario.catalog, question)?;
+        let link = model.cushion();
         let values = ranked
             .evaluator
-            .evaluate(cushion.stiffness_n_per_m, cushion.damping_n_s_per_m)?;
+            .evaluate(link.stiffness_n_per_m, link.damping_n_s_per_m)?;
         if objectives.is_empty() {
             objectives = ranked.objectives.clone();
         }
@@ -174,6 +220,57 @@ pub fn sweep(
         });
     }
     Ok(SweepStudy { objectives, rows })
+}
+
+/// An error of the model at one swept value, located at that value.
+fn at_value(e: Error, parameter: &Parameter, value: f64) -> Error {
+    match e {
+        Error::Input(i) => Error::Input(InputError {
+            location: Some(Location::given(
+                Input::Sweep,
+                format!("{parameter}={value}"),
+            )),
+            ..i
+        }),
+        other => other,
+    }
+}
+
+/// [`sweep`] of the cushion's stiffness or damping: one ranking (the catalogue's cushions
+/// replace the model's, so its ranking is the same at every value) and one rank-one
+/// evaluation per value.
+fn sweep_cushion(
+    scenario: &Scenario,
+    question: &ObjectiveQuestion,
+    spec: &SweepSpec,
+) -> Result<SweepStudy> {
+    let ranked = rank(&scenario.model, &scenario.catalog, question)?;
+    let link = scenario.model.cushion();
+    let best = ranked.ranking[0].cushion;
+    let rows = spec
+        .values
+        .iter()
+        .map(|&value| {
+            let (k, c) = match spec.parameter {
+                Parameter::Stiffness(_) => (value, link.damping_n_s_per_m),
+                _ => (link.stiffness_n_per_m, value),
+            };
+            // The same checks as the general sweep's changed model.
+            scenario
+                .model
+                .with_changes(&[Change::new(spec.parameter.clone(), value)])
+                .map_err(|e| at_value(e, &spec.parameter, value))?;
+            Ok(SweepRow {
+                value,
+                objectives: ranked.evaluator.evaluate(k, c)?,
+                best,
+            })
+        })
+        .collect::<Result<_>>()?;
+    Ok(SweepStudy {
+        objectives: ranked.objectives,
+        rows,
+    })
 }
 
 /// A sweep of the occupant's body mass: `body-mass=MIN..MAX:N`, the masses with their unit.
@@ -198,22 +295,10 @@ impl BodyMassSweep {
     /// Parses `body-mass=MIN..MAX:N` (MIN and MAX with a unit, `50kg..120kg`; N from 2 to
     /// [`MAX_SWEEP_VALUES`]); errors are located at [`Input::Sweep`].
     pub fn parse(spec: &str, scaling: crate::model::BodyScaling) -> Result<BodyMassSweep> {
-        let bad = |m: &str| -> Error {
-            InputError::new(format!("{m} in `{spec}`"))
-                .at(Location::given(Input::Sweep, spec))
-                .hint("write body-mass=MIN..MAX:N with units, for example body-mass=50kg..120kg:8")
-                .into()
-        };
-        let (_, range) = spec.split_once('=').ok_or_else(|| bad("no `=`"))?;
-        let (range, n) = range.rsplit_once(':').ok_or_else(|| bad("no `:N`"))?;
-        let n: usize = n
-            .trim()
-            .parse()
-            .map_err(|_| bad("N is not a whole number"))?;
-        if !(2..=MAX_SWEEP_VALUES).contains(&n) {
-            return Err(bad(&format!("N must be from 2 to {MAX_SWEEP_VALUES}")));
-        }
-        let (lo, hi) = range.split_once("..").ok_or_else(|| bad("no `MIN..MAX`"))?;
+        const HINT: &str =
+            "write body-mass=MIN..MAX:N with units, for example body-mass=50kg..120kg:8";
+        let bad = |m: &str| sweep_error(spec, HINT, m);
+        let (_, lo, hi, n) = split_sweep(spec, HINT)?;
         let mass = |t: &str, which: &str| {
             crate::model::occupant::parse_body_mass(t)
                 .map_err(|e| bad(&format!("{which}: {}", e.message)))
@@ -226,10 +311,10 @@ impl BodyMassSweep {
         if hi <= lo {
             return Err(bad("the range is empty or reversed"));
         }
-        let masses_kg = (0..n)
-            .map(|i| lo + (hi - lo) * i as f64 / (n - 1) as f64)
-            .collect();
-        Ok(BodyMassSweep { masses_kg, scaling })
+        Ok(BodyMassSweep {
+            masses_kg: evenly(lo, hi, n),
+            scaling,
+        })
     }
 }
 
@@ -258,8 +343,12 @@ pub fn sweep_body_mass(
     weights: &[f64],
     spec: &BodyMassSweep,
 ) -> Result<BodyMassStudy> {
-    crate::model::ranges::check_sweep_work(spec.masses_kg.len(), scenario.catalog.cushions.len())
-        .map_err(|e| e.at(Location::given(Input::Sweep, BodyMassSweep::TARGET)))?;
+    crate::model::ranges::check_sweep_work(
+        spec.masses_kg.len(),
+        scenario.catalog.cushions.len(),
+        scenario.base.masses().len(),
+    )
+    .map_err(|e| e.at(Location::given(Input::Sweep, BodyMassSweep::TARGET)))?;
     let mut rows = Vec::with_capacity(spec.masses_kg.len());
     let mut objectives = Vec::new();
     for &kg in &spec.masses_kg {
@@ -281,4 +370,65 @@ pub fn sweep_body_mass(
         });
     }
     Ok(BodyMassStudy { objectives, rows })
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::design::catalog::Catalog;
+    use crate::model::Model;
+
+    fn question() -> ObjectiveQuestion {
+        ObjectiveQuestion {
+            names: vec![
+                "head-peak".into(),
+                "head-weighted".into(),
+                "cushion-travel".into(),
+            ],
+            band_hz: (0.5, 20.0),
+            surface: crate::load::road::Surface::Iso8608(crate::load::road::RoadClass::C),
+            speed_m_s: 1.0,
+            route: None,
+        }
+    }
+
+    #[test]
+    fn a_cushion_sweep_by_one_ranking_equals_one_changed_model_per_value() {
+        // The rank-one path against the general one (a model and a ranking per value) on the
+        // seed model, for both of the cushion's parameters and the cushion link's own id.
+        let scenario = Scenario::new(
+            Model::built_in("weerapong2021").unwrap(),
+            Catalog::built_in(),
+            None,
+            &[],
+        )
+        .unwrap();
+        let link = scenario.model.cushion().id.clone();
+        for text in [
+            "cushion.stiffness=5000..80000:7".to_string(),
+            "cushion.damping=50..2000:5".to_string(),
+            format!("{link}.stiffness=20000..30000:3"),
+        ] {
+            let spec = SweepSpec::parse(&text, &scenario.model).unwrap();
+            assert!(spec.sweeps_cushion(&scenario.model), "{text}");
+            let fast = sweep(&scenario, &question(), &spec).unwrap();
+            let slow = sweep_models(&scenario, &question(), &spec).unwrap();
+            assert_eq!(fast.rows.len(), slow.rows.len());
+            for (a, b) in fast.rows.iter().zip(&slow.rows) {
+                assert_eq!(a.value, b.value);
+                assert_eq!(a.best, b.best, "{text} at {}", a.value);
+                for (x, y) in a.objectives.iter().zip(&b.objectives) {
+                    assert!(
+                        (x - y).abs() <= 1e-9 * y.abs(),
+                        "{text} at {}: {x} vs {y}",
+                        a.value
+                    );
+                }
+            }
+            // The objectives follow the swept value (they were the scenario cushion's alone).
+            assert_ne!(fast.rows[0].objectives, fast.rows[1].objectives, "{text}");
+        }
+        let other = SweepSpec::parse("head.mass=4..6:3", &scenario.model).unwrap();
+        assert!(!other.sweeps_cushion(&scenario.model));
+    }
 }
