@@ -240,6 +240,43 @@ pub fn closest<'a>(word: &str, candidates: impl IntoIterator<Item = &'a str>) ->
         .map(|(_, c)| c)
 }
 
+/// The most names a hint lists in full ([`shortlist`]).
+pub const HINT_LIST_MAX: usize = 12;
+
+/// Names for a hint: all of them when there are at most [`HINT_LIST_MAX`]; else the
+/// [`HINT_LIST_MAX`] closest to `word` (Jaro–Winkler similarity, ties in the given order; the
+/// first ones when `word` is empty) and "… and N more", so that a 500-mass model does not put
+/// 500 ids in one message.
+pub fn shortlist<'a>(word: &str, candidates: impl IntoIterator<Item = &'a str>) -> String {
+    let all: Vec<&str> = candidates.into_iter().collect();
+    if all.len() <= HINT_LIST_MAX {
+        return all.join(", ");
+    }
+    let lower = word.trim().to_lowercase();
+    let mut scored: Vec<(f64, usize)> = all
+        .iter()
+        .enumerate()
+        .map(|(i, c)| {
+            let score = if lower.is_empty() {
+                0.0
+            } else {
+                strsim::jaro_winkler(&lower, &c.to_lowercase())
+            };
+            (score, i)
+        })
+        .collect();
+    scored.sort_by(|a, b| b.0.total_cmp(&a.0).then(a.1.cmp(&b.1)));
+    let shown: Vec<&str> = scored[..HINT_LIST_MAX]
+        .iter()
+        .map(|&(_, i)| all[i])
+        .collect();
+    format!(
+        "{}, … and {} more",
+        shown.join(", "),
+        all.len() - HINT_LIST_MAX
+    )
+}
+
 impl InputError {
     /// The same error with " — did you mean `x`?" after its message when a candidate is close
     /// to `word` ([`closest`]).

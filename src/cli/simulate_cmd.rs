@@ -150,7 +150,10 @@ pub fn read_initial(model: &Model, path: &str) -> Result<InitialState, CliError>
             CliError::from(
                 InputError::new(format!("`{dof}` is not a DOF of model {}", model.id()))
                     .at(Location::new(path).line(line).field("dof"))
-                    .hint(format!("the DOFs are: {}", model.dof_ids().join(", "))),
+                    .hint(format!(
+                        "the DOFs are the model's masses: {}",
+                        cushionopt::error::shortlist(dof, model.dof_ids())
+                    )),
             )
         })?;
         if seen[i] {

@@ -342,11 +342,10 @@ impl ModelBuilder {
                     (
                         InputError::new(format!("link end `{name}` is not a mass")).hint(format!(
                             "use `ground` or one of the masses: {}",
-                            self.masses
-                                .iter()
-                                .map(|m| m.id.as_str())
-                                .collect::<Vec<_>>()
-                                .join(", ")
+                            crate::error::shortlist(
+                                name,
+                                self.masses.iter().map(|m| m.id.as_str())
+                            )
                         )),
                         part,
                     )
@@ -390,11 +389,7 @@ impl ModelBuilder {
                 (
                     InputError::new(format!("cushion_link `{name}` is not a link")).hint(format!(
                         "name one of the links: {}",
-                        links
-                            .iter()
-                            .map(|l| l.id.as_str())
-                            .collect::<Vec<_>>()
-                            .join(", ")
+                        crate::error::shortlist(name, links.iter().map(|l| l.id.as_str()))
                     )),
                     Part::Header("cushion_link"),
                 )
@@ -422,11 +417,10 @@ impl ModelBuilder {
                         (
                             InputError::new(format!("{field} `{n}` is not a mass")).hint(format!(
                                 "name one of the masses: {}",
-                                self.masses
-                                    .iter()
-                                    .map(|m| m.id.as_str())
-                                    .collect::<Vec<_>>()
-                                    .join(", ")
+                                crate::error::shortlist(
+                                    n,
+                                    self.masses.iter().map(|m| m.id.as_str())
+                                )
                             )),
                             Part::Header(field),
                         )
@@ -445,7 +439,7 @@ impl ModelBuilder {
                 .collect();
             let fix = format!(
                 "name a link with one end on `ground`: {}",
-                grounded.join(", ")
+                crate::error::shortlist(name, grounded.iter().copied())
             );
             let index = links.iter().position(|l| &l.id == name).ok_or_else(|| {
                 (

@@ -106,7 +106,7 @@ impl Parameter {
             ))
             .suggesting(object, ids)
             .at(loc())
-            .hint(Self::targets_hint(model)));
+            .hint(Self::targets_hint_near(model, object)));
         }
         Ok(p)
     }
@@ -160,16 +160,27 @@ impl Parameter {
 
     /// Every target of a model, for hints.
     pub fn targets_hint(model: &Model) -> String {
+        Self::targets_hint_near(model, "")
+    }
+
+    /// [`Parameter::targets_hint`] with, on a large model, the ids closest to `object` (an id
+    /// that is not the model's) rather than every id ([`crate::error::shortlist`]).
+    pub fn targets_hint_near(model: &Model, object: &str) -> String {
         let masses: Vec<String> = model
             .masses()
             .iter()
             .map(|m| format!("{}.mass", m.id))
             .collect();
         let links: Vec<&str> = model.links().iter().map(|l| l.id.as_str()).collect();
+        let near = if object.is_empty() {
+            String::new()
+        } else {
+            format!("{object}.mass")
+        };
         format!(
             "targets are {}, and LINK.stiffness, LINK.damping for links {}",
-            masses.join(", "),
-            links.join(", ")
+            crate::error::shortlist(&near, masses.iter().map(String::as_str)),
+            crate::error::shortlist(object, links)
         )
     }
 }

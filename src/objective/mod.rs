@@ -301,8 +301,8 @@ impl ObjectiveSpec {
                 ))
                 .at(loc())
                 .hint(format!(
-                    "add `head = \"MASS-ID\"` to the model's [model] table, or use weighted-acceleration:DOF or peak:DOF with one of: {}",
-                    model.dof_ids().join(", ")
+                    "add `head = \"MASS-ID\"` to the model's [model] table, or use weighted-acceleration:DOF or peak:DOF with one of the model's masses: {}",
+                    crate::error::shortlist("head", model.dof_ids())
                 ))
             })
         };
@@ -320,7 +320,10 @@ impl ObjectiveSpec {
             model.mass_index(id).ok_or_else(|| {
                 InputError::new(format!("`{id}` is not a mass of model {}", model.id()))
                     .at(loc())
-                    .hint(format!("choose from: {}", model.dof_ids().join(", ")))
+                    .hint(format!(
+                        "choose from the model's masses: {}",
+                        crate::error::shortlist(id, model.dof_ids())
+                    ))
             })
         };
         let measure = match name {

@@ -267,7 +267,10 @@ pub fn dof(model: &Model, id: &str, input: Input) -> Result<usize> {
         crate::error::InputError::new(format!("`{id}` is not a mass of model {}", model.id()))
             .suggesting(id, model.dof_ids())
             .at(Location::given(input, id))
-            .hint(format!("choose from: {}", model.dof_ids().join(", ")))
+            .hint(format!(
+                "choose from the model's masses: {}",
+                crate::error::shortlist(id, model.dof_ids())
+            ))
             .into()
     })
 }
