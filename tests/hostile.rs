@@ -433,3 +433,151 @@ fn a_report_with_more_frequencies_than_its_figures_can_draw_is_refused() {
     );
     assert!(!out.exists(), "no partial report");
 }
+
+/// The chain of bench/size_vs_numpy.py with `n` masses (cushion at `l1`, values varied so no
+/// two modes coincide), as a model file.
+fn chain_file(dir: &Path, n: usize) -> String {
+    let mut t = format!("[model]\nid = \"chain{n}\"\ncushion_link = \"l1\"\n");
+    for i in 0..n {
+        t += &format!(
+            "[[mass]]\nid = \"m{i}\"\nmass_kg = {}\n",
+            1.0 + 0.37 * ((i * 7) % 11) as f64
+        );
+    }
+    for i in 0..n {
+        let from = if i == 0 {
+            "ground".to_string()
+        } else {
+            format!("m{}", i - 1)
+        };
+        t += &format!(
+            "[[link]]\nid = \"l{i}\"\nfrom = \"{from}\"\nto = \"m{i}\"\nstiffness_n_per_m = {}\ndamping_n_s_per_m = {}\n",
+            2e4 * (1.0 + 0.13 * ((i * 5) % 7) as f64 + 0.001 * i as f64),
+            40.0 + 3.0 * ((i * 3) % 5) as f64
+        );
+    }
+    write(dir, &format!("chain{n}.toml"), &t)
+}
+
+#[test]
+fn a_sweep_on_a_big_model_is_refused_up_front_by_the_model_size_estimate() {
+    // The sweep's budget counts the model's size: on the 100-mass chain each value costs an
+    // eigen-decomposition and a peak refinement per cushion, so 400 values (3 200 evaluations,
+    // far below the seed model's 25 000) are refused with the estimate and what fits.
+    let dir = scratch("hostile-sweep-budget");
+    let m = chain_file(&dir, 100);
+    let e = refused(
+        &[
+            "whatif",
+            "--model",
+            &m,
+            "--objective",
+            "peak:m50",
+            "--sweep",
+            "l5.stiffness=1e4..3e4:400",
+        ],
+        &[
+            "--sweep l5.stiffness",
+            "100-DOF",
+            "budget of 10 s",
+            "at most",
+        ],
+    );
+    let fit: usize = e
+        .split("at most ")
+        .nth(1)
+        .and_then(|t| t.split(' ').next())
+        .and_then(|t| t.parse().ok())
+        .unwrap_or_else(|| panic!("no count in the hint: {e}"));
+    assert!((2..400).contains(&fit), "{e}");
+    // What the hint says fits is accepted (the budget's refusal, not the clock, is tested).
+    let (code, stdout, stderr) = run(&[
+        "whatif",
+        "--model",
+        &m,
+        "--objective",
+        "peak:m50",
+        "--sweep",
+        &format!("l5.stiffness=1e4..3e4:{}", fit.min(5)),
+    ]);
+    assert_eq!(code, 0, "{stderr}");
+    assert!(stdout.contains("peak:m50"), "{stdout}");
+    // A sweep of the cushion itself ranks once: the same 400 values are within the budget.
+    let (code, stdout, stderr) = run(&[
+        "whatif",
+        "--model",
+        &m,
+        "--objective",
+        "peak:m50",
+        "--sweep",
+        "cushion.stiffness=1e4..3e4:400",
+        "--format",
+        "csv",
+    ]);
+    assert_eq!(code, 0, "{stderr}");
+    assert!(stdout.lines().count() > 400, "{stdout}");
+}
+
+#[test]
+fn unknown_ids_of_a_big_model_get_a_short_list_of_the_closest() {
+    // A hint listed all 500 ids of a 500-mass model; now the closest twelve and a count.
+    let dir = scratch("hostile-id-hint");
+    let m = chain_file(&dir, 100);
+    for (args, near) in [
+        (vec!["frf", "--model", &m, "--output", "m500"], "m50"),
+        (
+            vec!["rank", "--model", &m, "--objective", "peak:m500"],
+            "m50",
+        ),
+        (
+            vec![
+                "whatif",
+                "--model",
+                &m,
+                "--objective",
+                "peak:m5",
+                "--set",
+                "m777.mass=3",
+            ],
+            "m77.mass",
+        ),
+        (vec!["rank", "--model", &m], "m0"),
+    ] {
+        let (code, stdout, stderr) = run(&args);
+        assert_eq!(code, 2, "{args:?}: {stderr}");
+        assert!(stdout.is_empty());
+        let hint = stderr
+            .lines()
+            .find(|l| l.contains("hint:"))
+            .unwrap_or_else(|| panic!("{args:?}: no hint in {stderr}"));
+        assert!(hint.contains("more"), "{args:?}: {hint}");
+        assert!(hint.contains(near), "{args:?}: {hint}");
+        assert!(hint.matches(", ").count() < 40, "{args:?}: {hint}");
+    }
+}
+
+#[test]
+fn a_cushion_value_given_as_a_change_is_checked_for_unit_slips() {
+    // `--set cushion.stiffness=45` is 45 N/m, most likely 45 kN/m written without its unit:
+    // warned about like a catalogue row or the model's cushion, at the change as given.
+    let (code, _, stderr) = run(&["whatif", "--set", "cushion.stiffness=45"]);
+    assert_eq!(code, 0, "{stderr}");
+    assert!(
+        stderr.contains("warning: --set cushion.stiffness=45")
+            && stderr.contains("below the 1 kN/m")
+            && stderr.contains("45kN/m"),
+        "{stderr}"
+    );
+    let (code, _, stderr) = run(&["rank", "--set", "cushion.damping=200000"]);
+    assert_eq!(code, 0, "{stderr}");
+    assert!(
+        stderr.contains("warning: --set cushion.damping=200000") && stderr.contains("100000"),
+        "{stderr}"
+    );
+    // A plausible value, or a change elsewhere, is not warned about.
+    for set in ["cushion.stiffness=45kN/m", "head.mass=6kg"] {
+        let (code, _, stderr) = run(&["whatif", "--set", set]);
+        assert_eq!(code, 0, "{set}: {stderr}");
+        assert!(!stderr.contains("warning"), "{set}: {stderr}");
+    }
+}

@@ -255,19 +255,21 @@ impl ModelArgs {
             &catalog,
             source,
         )?);
-        Ok(Scenario::new(
-            base,
-            catalog,
-            self.cushion.as_deref(),
-            &self.set,
-        )?)
+        let scenario = Scenario::new(base, catalog, self.cushion.as_deref(), &self.set)?;
+        print_warnings(&cushionopt::study::plausibility::change_warnings(&scenario));
+        Ok(scenario)
     }
 }
 
 /// Prints warnings on stderr, each line's control characters escaped.
 pub fn print_warnings(warnings: &[cushionopt::model::ranges::Warning]) {
     for w in warnings {
-        let text = w.to_string();
+        // The location with the command line's names for its inputs (`--set`).
+        let mut at = String::new();
+        w.location
+            .write_with(&mut at, |i| flag(i).to_string())
+            .expect("writing to a String does not fail");
+        let text = format!("{at}: {}\n  hint: {}", w.message, w.hint);
         let lines: Vec<String> = text.split('\n').map(output::escape_controls).collect();
         eprintln!("warning: {}", lines.join("\n"));
     }

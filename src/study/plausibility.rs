@@ -42,3 +42,76 @@ pub fn warnings(
     }
     Ok(out)
 }
+
+/// Warnings for what-if changes that set the cushion's stiffness or damping (`cushion.stiffness=45`:
+/// 45 N/m, most likely meant as kN/m), by the same ranges as a catalogue cushion's, each located
+/// at the change as given. The static sag is that of the scenario's model (all changes applied).
+pub fn change_warnings(scenario: &super::Scenario) -> Vec<Warning> {
+    use crate::model::Parameter;
+    let model = &scenario.model;
+    let cushion = model.cushion();
+    let on_cushion = |id: &str| {
+        model
+            .link_index(id)
+            .is_some_and(|i| model.links()[i].id == cushion.id)
+    };
+    let (k, c) = (cushion.stiffness_n_per_m, cushion.damping_n_s_per_m);
+    let sag = CushionSweep::new(&System::assemble(model), &[], &[])
+        .ok()
+        .map(|s| s.response(k, c).static_sag_m);
+    let mut out = Vec::new();
+    for change in &scenario.changes {
+        let field = match &change.parameter {
+            Parameter::Stiffness(id) if on_cushion(id) => "stiffness_n_per_m",
+            Parameter::Damping(id) if on_cushion(id) => "damping_n_s_per_m",
+            _ => continue,
+        };
+        let given = change.to_string();
+        let stiffness = field == "stiffness_n_per_m";
+        let (unit, low) = if stiffness {
+            (
+                "N/m",
+                crate::model::ranges::PLAUSIBLE_CUSHION_STIFFNESS_N_PER_M.0,
+            )
+        } else {
+            (
+                "N*s/m",
+                crate::model::ranges::PLAUSIBLE_CUSHION_DAMPING_N_S_PER_M.0,
+            )
+        };
+        let v = crate::units::significant(change.value, 6);
+        let p = &change.parameter;
+        let hint = match (change.value < low, stiffness) {
+            (true, true) => format!(
+                "a value without a unit is in N/m: if {v} is in kN/m, write its unit (`{p}={v}kN/m`)"
+            ),
+            (true, false) => format!(
+                "a value without a unit is in N*s/m: if {v} is in kN*s/m, write {} (`{p}={}N*s/m`)",
+                crate::units::significant(change.value * 1e3, 6),
+                crate::units::significant(change.value * 1e3, 6)
+            ),
+            (false, true) => {
+                format!("a value without a unit is in {unit}: check it, or write its unit (`{p}=30kN/m`)")
+            }
+            (false, false) => format!(
+                "a value without a unit is in {unit}: check it, or write its unit (`{p}=840N*s/m`)"
+            ),
+        };
+        out.extend(
+            cushion_warnings(
+                &format!("the cushion of model {} as changed", model.id()),
+                k,
+                c,
+                sag,
+                |f| Location::given(crate::error::Input::Set, given.clone()).field(f),
+            )
+            .into_iter()
+            .filter(|w| w.location.field.as_deref() == Some(field))
+            .map(|w| Warning {
+                hint: hint.clone(),
+                ..w
+            }),
+        );
+    }
+    out
+}
