@@ -516,6 +516,26 @@ fn a_sweep_on_a_big_model_is_refused_up_front_by_the_model_size_estimate() {
     ]);
     assert_eq!(code, 0, "{stderr}");
     assert!(stdout.lines().count() > 400, "{stdout}");
+    // It has its own estimate: on a 200-mass chain each value's peak refinement is 8 direct
+    // solves of the 200-DOF system, so 10 000 values are refused before any work.
+    let big = chain_file(&dir, 200);
+    refused(
+        &[
+            "whatif",
+            "--model",
+            &big,
+            "--objective",
+            "peak:m50",
+            "--sweep",
+            "cushion.stiffness=1e4..3e4:10000",
+        ],
+        &[
+            "--sweep cushion.stiffness",
+            "200-DOF",
+            "budget of 10 s",
+            "at most",
+        ],
+    );
 }
 
 #[test]

@@ -244,6 +244,10 @@ fn sweep_cushion(
     question: &ObjectiveQuestion,
     spec: &SweepSpec,
 ) -> Result<SweepStudy> {
+    // One evaluation per value (a peak's refinement included); the estimate's eigen-
+    // decomposition per value makes it an over-estimate for a large model, never an under-.
+    crate::model::ranges::check_sweep_work(spec.values.len(), 0, scenario.model.masses().len())
+        .map_err(|e| e.at(Location::given(Input::Sweep, spec.parameter.to_string())))?;
     let ranked = rank(&scenario.model, &scenario.catalog, question)?;
     let link = scenario.model.cushion();
     let best = ranked.ranking[0].cushion;
