@@ -106,25 +106,32 @@ fn open_regular(
     max_bytes: u64,
     split_hint: &str,
 ) -> Result<(std::fs::File, u64), Refusal> {
-    let metadata = std::fs::metadata(path).map_err(|e| (e.to_string(), fix_path()))?;
-    if !metadata.is_file() {
-        return Err((
-            format!(
-                "it is {}; cushionopt reads only regular files",
-                kind_of(&metadata.file_type())
-            ),
-            fix_path(),
-        ));
-    }
-    if metadata.len() > max_bytes {
-        return Err(too_big(
-            format!("{} bytes", metadata.len()),
-            max_bytes,
-            split_hint,
-        ));
-    }
+    let check = |metadata: &std::fs::Metadata| -> Result<u64, Refusal> {
+        if !metadata.is_file() {
+            return Err((
+                format!(
+                    "it is {}; cushionopt reads only regular files",
+                    kind_of(&metadata.file_type())
+                ),
+                fix_path(),
+            ));
+        }
+        if metadata.len() > max_bytes {
+            return Err(too_big(
+                format!("{} bytes", metadata.len()),
+                max_bytes,
+                split_hint,
+            ));
+        }
+        Ok(metadata.len())
+    };
+    // The path is checked before it is opened (opening a FIFO would block), and the open file
+    // again, so that the length used (for a memory map, a read) is the opened file's own even
+    // if the path was replaced in between.
+    check(&std::fs::metadata(path).map_err(|e| (e.to_string(), fix_path()))?)?;
     let file = std::fs::File::open(path).map_err(|e| (e.to_string(), fix_path()))?;
-    Ok((file, metadata.len()))
+    let len = check(&file.metadata().map_err(|e| (e.to_string(), fix_path()))?)?;
+    Ok((file, len))
 }
 
 fn too_big(size: String, max_bytes: u64, split_hint: &str) -> Refusal {

@@ -190,7 +190,9 @@ impl CushionSweep {
         );
         let e = system.cushion_incidence().map(|x| Complex64::new(x, 0.0));
         let on_ground = system.cushion.lower.is_none();
-        let modal = if system.dofs() > REFINE_MAX_DOFS {
+        // Without frequencies (the static sag alone) there are no columns to build, so no
+        // eigen-decomposition either: on a big model it would cost seconds for nothing.
+        let modal = if system.dofs() > REFINE_MAX_DOFS && !frequency_hz.is_empty() {
             modal_columns(system, outputs, frequency_hz)
         } else {
             None

@@ -209,7 +209,9 @@ pub fn frequency_response_reported(
     let hi = frequency_hz.iter().copied().fold(0.0, f64::max);
     if expansion.worst_disagreement_at(system, excitation, outputs, lo, hi)? > 1e-9 {
         return fall_back(
-            "the modal expansion disagrees with the direct solve (repeated or defective modes)"
+            "the modal expansion disagrees with the direct solve by more than 1e-9 of a \
+             response value (nearly repeated or defective modes, or responses many orders of \
+             magnitude below the largest, where the expansion has no relative accuracy)"
                 .into(),
         );
     }
