@@ -13,6 +13,15 @@ use std::time::{Duration, Instant};
 const QUICK: Duration = Duration::from_secs(5);
 
 /// Runs a case that must be refused as bad input; returns stderr.
+/// A named pipe `name` made in `dir` (its path), or `None` where `mkfifo` is not available.
+#[cfg(unix)]
+fn fifo(dir: &Path, name: &str) -> Option<String> {
+    let path = dir.join(name);
+    let made = std::process::Command::new("mkfifo").arg(&path).status();
+    made.is_ok_and(|s| s.success())
+        .then(|| path.to_string_lossy().into_owned())
+}
+
 fn refused(args: &[&str], wanted: &[&str]) -> String {
     let start = Instant::now();
     let (code, stdout, stderr) = run(args);
@@ -71,10 +80,7 @@ fn devices_directories_and_fifos_are_refused_before_any_read() {
     refused(&["modes", "--model", &d], &["directory"]);
     #[cfg(unix)]
     {
-        let fifo = dir.join("pipe.csv");
-        let made = Command::new("mkfifo").arg(&fifo).status();
-        if made.is_ok_and(|s| s.success()) {
-            let f = fifo.to_string_lossy().into_owned();
+        if let Some(f) = fifo(&dir, "pipe.csv") {
             refused(&["cushions", "--catalog", &f], &["named pipe"]);
             refused(
                 &[
@@ -89,9 +95,6 @@ fn devices_directories_and_fifos_are_refused_before_any_read() {
         }
     }
 }
-
-#[cfg(unix)]
-use std::process::Command;
 
 #[test]
 fn duplicated_columns_are_refused_by_name() {
@@ -331,13 +334,7 @@ fn every_input_file_goes_through_the_bounded_reader() {
     assert!(!Path::new(&out).exists(), "a partial report was written");
     #[cfg(unix)]
     {
-        let fifo = dir.join("profile.csv");
-        if Command::new("mkfifo")
-            .arg(&fifo)
-            .status()
-            .is_ok_and(|s| s.success())
-        {
-            let f = fifo.to_string_lossy().into_owned();
+        if let Some(f) = fifo(&dir, "profile.csv") {
             refused(
                 &[
                     "simulate",
@@ -451,13 +448,7 @@ fn exposure_records_go_through_the_bounded_reader() {
     assert!(!Path::new(&out).exists(), "a partial figure was written");
     #[cfg(unix)]
     {
-        let fifo = dir.join("record.csv");
-        if Command::new("mkfifo")
-            .arg(&fifo)
-            .status()
-            .is_ok_and(|s| s.success())
-        {
-            let f = fifo.to_string_lossy().into_owned();
+        if let Some(f) = fifo(&dir, "record.csv") {
             refused(&["exposure", &f], &["named pipe"]);
         }
     }

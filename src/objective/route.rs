@@ -322,8 +322,7 @@ impl RouteSweep {
         let mut out: Vec<Option<Vec<Metrics>>> = vec![None; cushions.len()];
         let mut fast: Vec<(usize, ModalRecurrences)> = Vec::new();
         for (i, &(k, c)) in cushions.iter().enumerate() {
-            let system = self.system.with_cushion(k, c);
-            let integrator = TimeIntegrator::new(&system, 1.0 / self.sample_rate_hz)?;
+            let integrator = self.integrator(k, c)?;
             match integrator.modal_recurrences(&self.dofs, Quantity::Acceleration) {
                 Some(rec) if self.weighted.is_some() => fast.push((i, rec)),
                 Some(rec) => out[i] = Some(self.run_fused(&rec)),
@@ -354,10 +353,7 @@ impl RouteSweep {
         stiffness_n_per_m: f64,
         damping_n_s_per_m: f64,
     ) -> Result<RouteValues> {
-        let system = self
-            .system
-            .with_cushion(stiffness_n_per_m, damping_n_s_per_m);
-        let integrator = TimeIntegrator::new(&system, 1.0 / self.sample_rate_hz)?;
+        let integrator = self.integrator(stiffness_n_per_m, damping_n_s_per_m)?;
         let metrics = match integrator.modal_recurrences(&self.dofs, Quantity::Acceleration) {
             Some(rec) => self.run_fused(&rec),
             None => self.reference_metrics(&integrator)?,
@@ -372,12 +368,17 @@ impl RouteSweep {
         stiffness_n_per_m: f64,
         damping_n_s_per_m: f64,
     ) -> Result<RouteValues> {
+        let integrator = self.integrator(stiffness_n_per_m, damping_n_s_per_m)?;
+        let metrics = self.reference_metrics(&integrator)?;
+        self.values(metrics)
+    }
+
+    /// The route's time integrator with the cushion (k2, c2) in place of the model's.
+    fn integrator(&self, stiffness_n_per_m: f64, damping_n_s_per_m: f64) -> Result<TimeIntegrator> {
         let system = self
             .system
             .with_cushion(stiffness_n_per_m, damping_n_s_per_m);
-        let integrator = TimeIntegrator::new(&system, 1.0 / self.sample_rate_hz)?;
-        let metrics = self.reference_metrics(&integrator)?;
-        self.values(metrics)
+        TimeIntegrator::new(&system, 1.0 / self.sample_rate_hz)
     }
 
     fn values(&self, metrics: Vec<Metrics>) -> Result<RouteValues> {
