@@ -276,14 +276,15 @@ const LEAF: usize = 8;
 /// A node whose bound is ≤ the best candidate found so far cannot change the result, so it is
 /// skipped (a NaN bound, from infinite heights, never prunes). The search at each sample first
 /// takes the level ground and the leaf that held the previous sample's best candidate (the contact
-/// moves little between samples), then descends from the root, the child with the higher bound
-/// first. Candidates outside the reference's window at x are never taken (the window's ends are
+/// moves little between samples), then descends from the one or two nodes of the lowest level
+/// whose nodes are as long as the window, the child with the higher bound first. Candidates outside the reference's window at x are never taken (the window's ends are
 /// found by the reference's comparisons, walked forwards with the sorted samples).
 ///
 /// **The cost.** The tree is built in O(n). Near the contact a node's bound is tight (R − √(R² −
 /// d²) grows as d²/2R away from it, faster than a rough profile rises), so a sample visits a few
-/// leaves and O(log n) nodes: the 305 mm rear wheel over a class C road laid every 0.5 mm visits
-/// tens of nodes instead of 1200 points. The worst case is a profile that follows the disc
+/// leaves and O(log w) nodes for a window of w points: the 305 mm rear wheel over a class C road
+/// laid every 0.5 mm takes about 23 bounds and 2 leaves (34 candidates) a sample instead of the
+/// 2400 candidates of its 1200 points (counted on examples/wheel_envelope.rs's road). The worst case is a profile that follows the disc
 /// itself (a concave arc of radius R), where no candidate can be ruled out and every one is
 /// evaluated, as in the reference.
 pub struct DiscEnvelope<'a> {
@@ -377,9 +378,29 @@ impl<'a> DiscEnvelope<'a> {
             if warm != usize::MAX {
                 self.leaf(&mut search, warm);
             }
-            let top = self.caps.len() - 1;
-            let bound = self.bound(&search, top, 0);
-            self.visit(&mut search, top, 0, bound, warm);
+            // The lowest level whose nodes are as long as the window: the window then lies in
+            // one node or two neighbours, which cover every candidate; the higher bound first.
+            let width = hi - lo + 1;
+            let mut level = 0;
+            while level + 1 < self.caps.len() && LEAF << level < width {
+                level += 1;
+            }
+            let span = LEAF << level;
+            let (j0, j1) = (lo / span, hi / span);
+            let b0 = self.bound(&search, level, j0);
+            if j1 == j0 {
+                self.visit(&mut search, level, j0, b0, warm);
+            } else {
+                debug_assert_eq!(j1, j0 + 1);
+                let b1 = self.bound(&search, level, j1);
+                let ((ja, ba), (jb, bb)) = if b0 >= b1 {
+                    ((j0, b0), (j1, b1))
+                } else {
+                    ((j1, b1), (j0, b0))
+                };
+                self.visit(&mut search, level, ja, ba, warm);
+                self.visit(&mut search, level, jb, bb, warm);
+            }
             if search.best_leaf != usize::MAX {
                 warm = search.best_leaf;
             }
