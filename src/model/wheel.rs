@@ -252,7 +252,7 @@ const LEAF: usize = 8;
 /// in `+ √(…)` ≥ +0, so in round-to-nearest it is +0 when it is zero), does not depend on the
 /// order in which the candidates come, nor on which are skipped if those are ≤ the result.
 ///
-/// **The bound.** The points are grouped in leaves of [`LEAF`] consecutive vertices (with the
+/// **The bound.** The points are grouped in leaves of `LEAF` = 8 consecutive vertices (with the
 /// pieces that start at them), and leaves in a binary tree. A node covering vertices v₀..v₁
 /// stores `cap = fl(zmax + 16u·A + MIN_POSITIVE)`, zmax and A the largest z and |z| of points
 /// v₀..=v₁ (the last piece ends at v₁), u = 2⁻⁵³. Its bound at x is
@@ -292,7 +292,7 @@ pub struct DiscEnvelope<'a> {
     r: f64,
     /// Per piece (i, i + 1): its slope and tangent offset (unused for a vertical jump).
     slopes: Vec<(f64, f64)>,
-    /// `caps[l][j]`: the cap of node j at level l (level 0: leaves of [`LEAF`] vertices).
+    /// `caps[l][j]`: the cap of node j at level l (level 0: leaves of `LEAF` vertices).
     caps: Vec<Vec<f64>>,
 }
 
