@@ -631,9 +631,8 @@ mod tests {
         xs
     }
 
+    // Cases: PROPTEST_CASES (proptest's default 256); 5000 passed on 2026-12-15.
     proptest! {
-        #![proptest_config(ProptestConfig { cases: 192, ..ProptestConfig::default() })]
-
         #[test]
         fn the_search_gives_the_reference_bit_for_bit(
             pieces in prop::collection::vec(piece(), 1..40),
