@@ -299,7 +299,7 @@ pub fn run(a: &SimulateArgs) -> Result<Vec<String>, CliError> {
             for g in &r.ground {
                 ground.insert(
                     g.link.clone(),
-                    serde_json::to_value(&g.height_m)
+                    serde_json::to_value(g.height_m.as_slice())
                         .map_err(|e| CliError::Failure(e.to_string()))?,
                 );
             }

@@ -428,7 +428,6 @@ impl Profile {
         let mut iso_index = 0u64;
         for (index, segment) in segments.iter().enumerate() {
             let realisation = realisation_of(index);
-            let (n_lo, n_hi) = realisation.band_cycles_per_m;
             let spacing = realisation.max_spacing_m;
             let &(x0, z0) = points.last().expect("starts with a point");
             match segment {
@@ -463,20 +462,8 @@ impl Profile {
                     points.extend(p.iter().skip(1).map(|&(x, z)| (x0 + x - xf, z0 + z - zf)));
                 }
                 Segment::Iso8608 { class, length_m } => {
-                    let z = iso8608_realisation(
-                        *class,
-                        *length_m,
-                        (n_lo, n_hi),
-                        spacing,
-                        realisation.seed,
-                        iso_index,
-                    );
+                    append_iso8608(&mut points, *class, *length_m, &realisation, iso_index);
                     iso_index += 1;
-                    let n = z.len() - 1;
-                    points.reserve(n);
-                    for (j, zj) in z.iter().enumerate().skip(1) {
-                        points.push((x0 + length_m * j as f64 / n as f64, z0 + zj));
-                    }
                 }
             }
         }
@@ -520,6 +507,33 @@ pub fn iso8608_realisation(
     seed: u64,
     stream: u64,
 ) -> Vec<f64> {
+    let (spectrum, n) = iso8608_spectrum(
+        class,
+        length_m,
+        band_cycles_per_m,
+        max_spacing_m,
+        seed,
+        stream,
+    );
+    let mut z = real_inverse_dft_of_low_band(&spectrum, n);
+    let z0 = z[0];
+    for v in &mut z {
+        *v -= z0;
+    }
+    z.push(0.0);
+    z
+}
+
+/// The harmonics X_0 … X_{i_hi} of a realisation (zero outside the band) and the number N of
+/// grid intervals over its length (a power of two).
+fn iso8608_spectrum(
+    class: RoadClass,
+    length_m: f64,
+    band_cycles_per_m: (f64, f64),
+    max_spacing_m: f64,
+    seed: u64,
+    stream: u64,
+) -> (Vec<Complex64>, usize) {
     let (n_lo, n_hi) = band_cycles_per_m;
     let dn = 1.0 / length_m;
     let i_hi = (n_hi * length_m).floor().max(0.0) as usize;
@@ -537,13 +551,45 @@ pub fn iso8608_realisation(
             *slot = Complex64::from_polar(amplitude, phase);
         }
     }
-    let mut z = real_inverse_dft_of_low_band(&spectrum, n);
-    let z0 = z[0];
-    for v in &mut z {
-        *v -= z0;
-    }
-    z.push(0.0);
-    z
+    (spectrum, n)
+}
+
+/// Appends a realisation to `points`, which ends at (x0, z0): the points j = 1 … N of
+/// [`iso8608_realisation`] at x0 + ℓ j/N, lifted by z0, written in place (the same values as
+/// from the heights, without a record-long buffer of them).
+fn append_iso8608(
+    points: &mut Vec<(f64, f64)>,
+    class: RoadClass,
+    length_m: f64,
+    realisation: &Realisation,
+    stream: u64,
+) {
+    use rayon::prelude::*;
+    let (spectrum, n) = iso8608_spectrum(
+        class,
+        length_m,
+        realisation.band_cycles_per_m,
+        realisation.max_spacing_m,
+        realisation.seed,
+        stream,
+    );
+    let start = points.len();
+    let (x0, z0) = points[start - 1];
+    points.reserve(n);
+    // Slots for z_0 … z_{N−1}: z_0 goes where (x0, z0) is, and is put back once read.
+    points.resize(start - 1 + n, (0.0, 0.0));
+    real_inverse_dft_of_low_band_into(&spectrum, &mut points[start - 1..], |p, v| p.1 = v);
+    let raw0 = points[start - 1].1;
+    points[start - 1] = (x0, z0);
+    points[start..]
+        .par_iter_mut()
+        .with_min_len(1 << 14)
+        .enumerate()
+        .for_each(|(i, p)| {
+            let j = i + 1;
+            *p = (x0 + length_m * j as f64 / n as f64, z0 + (p.1 - raw0));
+        });
+    points.push((x0 + length_m * n as f64 / n as f64, z0 + 0.0));
 }
 
 /// z_j = Re Σ_{k<m} X_k e^{+2πi jk/N} for j < N: the real part of the unnormalised inverse DFT
@@ -556,12 +602,26 @@ pub fn iso8608_realisation(
 /// inverse DFT of Y is the inverse DFT of the Hermitian G_k = (Y_k + conj Y_{−k mod P})/2, which
 /// is real, so two values of b share one complex transform (G_b + i G_{b+1}, real and imaginary
 /// parts). That is Q/2 transforms of length P, each in cache and on its own thread, instead of
-/// one of length N: N log₂P butterflies halved, against N log₂N. Each transform is the plain
-/// radix-2 loop on one thread, so the result is the same bit for bit on any number of threads.
-/// It agrees with the real part of [`inverse_fft`] of the zero-padded spectrum to rounding
-/// (the tests hold it to 1e-13 of the largest |z|).
+/// one of length N: N log₂P butterflies halved, against N log₂N. Each transform is rustfft's
+/// (one plan, each transform on one thread), so the result is the same bit for bit on any
+/// number of threads; rustfft picks its AVX or scalar algorithms by the CPU, which round
+/// differently, so two machines agree to rounding. It agrees with the real part of a plain
+/// radix-2 inverse transform of the zero-padded spectrum to rounding (the tests hold it to
+/// 1e-13 of the largest |z|).
 pub fn real_inverse_dft_of_low_band(low: &[Complex64], n: usize) -> Vec<f64> {
+    let mut z = vec![0.0; n];
+    real_inverse_dft_of_low_band_into(low, &mut z, |o, v| *o = v);
+    z
+}
+
+/// [`real_inverse_dft_of_low_band`] into `out` (N = its length): `put(&mut out[j], z_j)`.
+fn real_inverse_dft_of_low_band_into<T: Send>(
+    low: &[Complex64],
+    out: &mut [T],
+    put: impl Fn(&mut T, f64) + Sync,
+) {
     use rayon::prelude::*;
+    let n = out.len();
     assert!(
         n.is_power_of_two() && n >= 4,
         "N must be a power of two ≥ 4"
@@ -582,142 +642,52 @@ pub fn real_inverse_dft_of_low_band(low: &[Complex64], n: usize) -> Vec<f64> {
         let m = m & (n - 1);
         coarse[m >> fine_bits] * fine[m & (fine_len - 1)]
     };
-    let twiddles: Vec<Complex64> = (0..p / 2)
-        .map(|k| Complex64::from_polar(1.0, 2.0 * PI * k as f64 / p as f64))
-        .collect();
+    let fft = rustfft::FftPlanner::new().plan_fft_inverse(p);
     let pairs: Vec<Vec<Complex64>> = (0..q / 2)
         .into_par_iter()
-        .map(|c| {
-            let (b0, b1) = (2 * c, 2 * c + 1);
-            let mut data: Vec<Complex64> = (0..p)
-                .map(|k| {
-                    let minus = (p - k) & (p - 1);
-                    // Y_b,k = X_k w^{bk}: zero above the band, so only k < m counts.
-                    let y = |b: usize, k: usize| {
-                        if k < low.len() {
-                            low[k] * w(b * k)
-                        } else {
-                            Complex64::default()
-                        }
-                    };
-                    let g0 = (y(b0, k) + y(b0, minus).conj()) * 0.5;
-                    let g1 = (y(b1, k) + y(b1, minus).conj()) * 0.5;
-                    g0 + Complex64::i() * g1
-                })
-                .collect();
-            inverse_fft_serial(&mut data, &twiddles);
-            data
-        })
+        .map_init(
+            || vec![Complex64::default(); fft.get_inplace_scratch_len()],
+            |scratch, c| {
+                let (b0, b1) = (2 * c, 2 * c + 1);
+                let mut data: Vec<Complex64> = (0..p)
+                    .map(|k| {
+                        let minus = (p - k) & (p - 1);
+                        // Y_b,k = X_k w^{bk}: zero above the band, so only k < m counts.
+                        let y = |b: usize, k: usize| {
+                            if k < low.len() {
+                                low[k] * w(b * k)
+                            } else {
+                                Complex64::default()
+                            }
+                        };
+                        let g0 = (y(b0, k) + y(b0, minus).conj()) * 0.5;
+                        let g1 = (y(b1, k) + y(b1, minus).conj()) * 0.5;
+                        g0 + Complex64::i() * g1
+                    })
+                    .collect();
+                fft.process_with_scratch(&mut data, scratch);
+                data
+            },
+        )
         .collect();
-    let mut z = Vec::with_capacity(n + 1);
-    z.resize(n, 0.0);
-    z.par_chunks_mut(q * 1024).enumerate().for_each(|(i, out)| {
-        for (row, a) in out.chunks_mut(q).zip(i * 1024..) {
-            for (c, pair) in pairs.iter().enumerate() {
-                row[2 * c] = pair[a].re;
-                row[2 * c + 1] = pair[a].im;
+    out.par_chunks_mut(q * 1024)
+        .enumerate()
+        .for_each(|(i, out)| {
+            for (row, a) in out.chunks_mut(q).zip(i * 1024..) {
+                for (c, pair) in pairs.iter().enumerate() {
+                    put(&mut row[2 * c], pair[a].re);
+                    put(&mut row[2 * c + 1], pair[a].im);
+                }
             }
-        }
-    });
-    z
+        });
 }
-
-/// The plain radix-2 inverse DFT on one thread, with `twiddles[k]` = e^{2πik/len} (k < len/2).
-fn inverse_fft_serial(data: &mut [Complex64], twiddles: &[Complex64]) {
-    let n = data.len();
-    let bits = n.trailing_zeros();
-    for i in 0..n {
-        let j = i.reverse_bits() >> (usize::BITS - bits);
-        if j > i {
-            data.swap(i, j);
-        }
-    }
-    let mut len = 2;
-    while len <= n {
-        let half = len / 2;
-        let stride = n / len;
-        for chunk in data.chunks_exact_mut(len) {
-            let (lo, hi) = chunk.split_at_mut(half);
-            for (k, (l, h)) in lo.iter_mut().zip(hi.iter_mut()).enumerate() {
-                let t = *h * twiddles[k * stride];
-                *h = *l - t;
-                *l += t;
-            }
-        }
-        len *= 2;
-    }
-}
-
-/// In-place unnormalised inverse DFT, x_j = Σ_k X_k e^{+2πi jk/N}, N a power of two
-/// (iterative radix-2 Cooley–Tukey).
-///
-/// The stages of length up to [`FFT_BLOCK`] act on separate blocks of that many points, so they
-/// are done block by block (each block's stages in cache) and the blocks in parallel; the longer
-/// stages split their butterflies among threads. Every butterfly takes the same inputs and
-/// twiddle as in the plain stage-by-stage loop, so the result is the same bit for bit, on any
-/// number of threads.
-pub fn inverse_fft(data: &mut [Complex64]) {
-    use rayon::prelude::*;
-    let n = data.len();
-    assert!(
-        n.is_power_of_two(),
-        "radix-2 FFT needs a power-of-two length"
-    );
-    let bits = n.trailing_zeros();
-    if bits == 0 {
-        return;
-    }
-    for i in 0..n {
-        let j = i.reverse_bits() >> (usize::BITS - bits);
-        if j > i {
-            data.swap(i, j);
-        }
-    }
-    // Twiddles e^{2πik/N} computed directly once (not by recurrence, so rounding does not
-    // accumulate); a stage of length len takes every (N/len)-th.
-    let twiddles: Vec<Complex64> = (0..n / 2)
-        .map(|k| Complex64::from_polar(1.0, 2.0 * PI * k as f64 / n as f64))
-        .collect();
-    let butterflies = |lo: &mut [Complex64], hi: &mut [Complex64], k0: usize, stride: usize| {
-        for (k, (l, h)) in lo.iter_mut().zip(hi.iter_mut()).enumerate() {
-            let t = *h * twiddles[(k0 + k) * stride];
-            *h = *l - t;
-            *l += t;
-        }
-    };
-    let block = n.min(FFT_BLOCK);
-    data.par_chunks_mut(block).for_each(|b| {
-        let mut len = 2;
-        while len <= block {
-            for chunk in b.chunks_mut(len) {
-                let (lo, hi) = chunk.split_at_mut(len / 2);
-                butterflies(lo, hi, 0, n / len);
-            }
-            len *= 2;
-        }
-    });
-    let mut len = 2 * block;
-    while len <= n {
-        let half = len / 2;
-        for chunk in data.chunks_mut(len) {
-            let (lo, hi) = chunk.split_at_mut(half);
-            lo.par_chunks_mut(FFT_BLOCK / 2)
-                .zip(hi.par_chunks_mut(FFT_BLOCK / 2))
-                .enumerate()
-                .for_each(|(i, (l, h))| butterflies(l, h, i * (FFT_BLOCK / 2), n / len));
-        }
-        len *= 2;
-    }
-}
-
-/// Points per block of [`inverse_fft`]'s short stages: 2^13 complex numbers, 128 KiB.
-pub const FFT_BLOCK: usize = 1 << 13;
 
 #[cfg(test)]
 mod tests {
     use super::*;
 
-    /// The plain stage-by-stage loop the blocked, parallel transform must equal bit for bit.
+    /// The textbook radix-2 inverse DFT (bit reversal, then stage by stage): the reference the
+    /// pruned transform is held to.
     fn plain_inverse_fft(data: &mut [Complex64]) {
         let n = data.len();
         let bits = n.trailing_zeros();
@@ -746,27 +716,13 @@ mod tests {
     }
 
     #[test]
-    fn the_blocked_fft_is_the_plain_one_bit_for_bit() {
-        for bits in [1, 5, 13, 14, 17] {
-            let n = 1usize << bits;
-            let x: Vec<Complex64> = (0..n)
-                .map(|k| Complex64::new((k as f64 * 0.37).sin(), (k as f64 * 1.3).cos()))
-                .collect();
-            let (mut a, mut b) = (x.clone(), x);
-            inverse_fft(&mut a);
-            plain_inverse_fft(&mut b);
-            assert!(a == b, "2^{bits} points differ");
-        }
-    }
-
-    #[test]
     fn fft_matches_the_direct_sum() {
         let n = 64;
         let x: Vec<Complex64> = (0..n)
             .map(|k| Complex64::new((k as f64 * 0.37).sin(), (k as f64 * 1.3).cos()))
             .collect();
         let mut y = x.clone();
-        inverse_fft(&mut y);
+        plain_inverse_fft(&mut y);
         for (j, yj) in y.iter().enumerate() {
             let direct: Complex64 = x
                 .iter()
@@ -783,7 +739,7 @@ mod tests {
     fn reference_real_inverse(low: &[Complex64], n: usize) -> Vec<f64> {
         let mut full = vec![Complex64::default(); n];
         full[..low.len()].copy_from_slice(low);
-        inverse_fft(&mut full);
+        plain_inverse_fft(&mut full);
         full.iter().map(|c| c.re).collect()
     }
 

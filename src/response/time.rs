@@ -147,13 +147,59 @@ pub struct TimeIntegrator {
     modal: Option<Modal>,
 }
 
-/// The modal coordinates in the hot loop's layout: real poles, then the pairs' real and
-/// imaginary parts.
+/// Width of the hot loop's lane groups: its tables are padded with inert modes (decay 0, no
+/// input, no output) to a multiple of it, and each step works on whole groups, which the
+/// compiler turns into vector instructions (two SSE2 registers, or one AVX2 register where the
+/// CPU has it, [`HotLoop::run`]).
+const LANES: usize = 4;
+type Lane = [f64; LANES];
+
+/// Modal coordinates smaller than this are set to zero every [`FLUSH_EVERY`] samples. A mode
+/// left to decay freely (after a bump, from an initial state on level ground, or the free
+/// response added to a split record) would otherwise pass through the subnormal numbers, where
+/// each operation costs a hundred times more; what it would still contribute to an output is
+/// below 1e-240 of any quantity in SI units, far under the rounding of the output itself.
+const FLUSH_BELOW: f64 = 1e-250;
+const FLUSH_EVERY: usize = 256;
+
+/// The modal coordinates in the hot loop's layout, lane groups of [`LANES`] modes: real poles,
+/// then the pairs' real and imaginary parts.
 #[derive(Debug, Clone)]
 struct ModalState {
-    re: Vec<f64>,
-    pr: Vec<f64>,
-    pi: Vec<f64>,
+    re: Vec<Lane>,
+    pr: Vec<Lane>,
+    pi: Vec<Lane>,
+}
+
+impl ModalState {
+    fn zero(real_groups: usize, pair_groups: usize) -> ModalState {
+        ModalState {
+            re: vec![[0.0; LANES]; real_groups],
+            pr: vec![[0.0; LANES]; pair_groups],
+            pi: vec![[0.0; LANES]; pair_groups],
+        }
+    }
+
+    /// Sets the coordinates below [`FLUSH_BELOW`] to zero.
+    #[inline(always)]
+    fn flush(&mut self) {
+        flush_lanes(&mut self.re);
+        flush_lanes(&mut self.pr);
+        flush_lanes(&mut self.pi);
+    }
+}
+
+/// The modal values of one mode list in lane groups, padded with zeros.
+fn lanes(values: impl IntoIterator<Item = f64>) -> Vec<Lane> {
+    let values: Vec<f64> = values.into_iter().collect();
+    values
+        .chunks(LANES)
+        .map(|c| {
+            let mut lane = [0.0; LANES];
+            lane[..c.len()].copy_from_slice(c);
+            lane
+        })
+        .collect()
 }
 
 /// Records at least this long are integrated in two halves at once ([`HotLoop::run`]).
@@ -161,96 +207,165 @@ const SPLIT_MIN_SAMPLES: usize = 1 << 16;
 /// Samples per task of the free response added to the second half.
 const FREE_CHUNK: usize = 1 << 14;
 
-/// The modal recurrences of one run, in flat arrays (tables `[group][mode]`).
+/// The modal recurrences of one run in lane groups (tables `[group or output][lane group]`).
+///
+/// The step η_{k+1} = e^{λh} η_k + Σ_g (now_g u_g,k + next_g u_g,k+1) runs in the shifted
+/// coordinates f_k = η_k − Σ_g next_g u_g,k, which take one input term a step:
+///
+/// ```text
+///     f_{k+1} = e^{λh} f_k + Σ_g (e^{λh} next_g + now_g) u_g,k,
+///     output_k = Σ_r Re(c_r η_r,k) = Σ_r Re(c_r f_r,k) + Σ_g (Σ_r Re(c_r next_r,g)) u_g,k.
+/// ```
 struct HotLoop<'a> {
-    nr: usize,
-    nc: usize,
-    decay_re: &'a [f64],
-    now_re: &'a [f64],
-    next_re: &'a [f64],
-    decay_r: &'a [f64],
-    decay_i: &'a [f64],
-    now_r: &'a [f64],
-    now_i: &'a [f64],
-    next_r: &'a [f64],
-    next_i: &'a [f64],
-    /// `[output][mode]`: the output's coefficients (for the pairs, Re and −Im).
-    coeff_re: &'a [Vec<f64>],
-    coeff_cr: &'a [Vec<f64>],
-    coeff_ci: &'a [Vec<f64>],
+    decay_re: Vec<Lane>,
+    decay_r: Vec<Lane>,
+    decay_i: Vec<Lane>,
+    /// `[group][lane group]`: e^{λh} next + now, the input coefficient of the shifted step.
+    input_re: Vec<Vec<Lane>>,
+    input_r: Vec<Vec<Lane>>,
+    input_i: Vec<Vec<Lane>>,
+    /// `[group][lane group]`: next, between η and f.
+    next_re: Vec<Vec<Lane>>,
+    next_r: Vec<Vec<Lane>>,
+    next_i: Vec<Vec<Lane>>,
+    /// `[output][lane group]`: the output's coefficients (for the pairs, Re and −Im).
+    out_re: Vec<Vec<Lane>>,
+    out_cr: Vec<Vec<Lane>>,
+    out_ci: Vec<Vec<Lane>>,
+    /// `[output][group]`: Σ_r Re(c_r next_r,g), the ground's direct share of output in f.
+    feed: Vec<Vec<f64>>,
     /// The distinct ground inputs, each `samples` long.
     signals: &'a [&'a [f64]],
     samples: usize,
 }
 
 impl HotLoop<'_> {
-    fn output(&self, j: usize, s: &ModalState) -> f64 {
-        dot(&self.coeff_re[j], &s.re)
-            + (dot(&self.coeff_cr[j], &s.pr) + dot(&self.coeff_ci[j], &s.pi))
+    /// Σ_r Re(c_r f_r) of output j (without the ground's share), in [`LANES`] partial sums
+    /// added in a fixed order.
+    #[inline(always)]
+    fn modal_output(&self, j: usize, s: &ModalState) -> f64 {
+        let mut acc = [0.0; LANES];
+        for (c, f) in self.out_re[j].iter().zip(&s.re) {
+            for l in 0..LANES {
+                acc[l] += c[l] * f[l];
+            }
+        }
+        for ((cr, ci), (fr, fi)) in self.out_cr[j]
+            .iter()
+            .zip(&self.out_ci[j])
+            .zip(s.pr.iter().zip(&s.pi))
+        {
+            for l in 0..LANES {
+                acc[l] += cr[l] * fr[l];
+                acc[l] += ci[l] * fi[l];
+            }
+        }
+        (acc[0] + acc[1]) + (acc[2] + acc[3])
     }
 
     /// η ← e^{λh} η, the free part of a step.
+    #[inline(always)]
     fn decay(&self, s: &mut ModalState) {
-        for (e, d) in s.re[..self.nr].iter_mut().zip(&self.decay_re[..self.nr]) {
-            *e *= d;
+        for (e, d) in s.re.iter_mut().zip(&self.decay_re) {
+            for l in 0..LANES {
+                e[l] *= d[l];
+            }
         }
-        let (pr, pi) = (&mut s.pr[..self.nc], &mut s.pi[..self.nc]);
-        let (dr, di) = (&self.decay_r[..self.nc], &self.decay_i[..self.nc]);
-        for i in 0..self.nc {
-            let (a, b) = (pr[i], pi[i]);
-            pr[i] = dr[i] * a - di[i] * b;
-            pi[i] = dr[i] * b + di[i] * a;
+        for ((pr, pi), (dr, di)) in
+            s.pr.iter_mut()
+                .zip(s.pi.iter_mut())
+                .zip(self.decay_r.iter().zip(&self.decay_i))
+        {
+            for l in 0..LANES {
+                let (a, b) = (pr[l], pi[l]);
+                pr[l] = dr[l] * a - di[l] * b;
+                pi[l] = dr[l] * b + di[l] * a;
+            }
         }
     }
 
-    /// The step from sample k to k + 1.
+    /// The shifted step from sample k to k + 1: f ← e^{λh} f + Σ_g input_g u_g,k.
+    #[inline(always)]
     fn step(&self, s: &mut ModalState, k: usize) {
-        let (nr, nc) = (self.nr, self.nc);
         self.decay(s);
         for (g, signal) in self.signals.iter().enumerate() {
-            let (u0, u1) = (signal[k], signal[k + 1]);
-            let (now, next) = (&self.now_re[g * nr..][..nr], &self.next_re[g * nr..][..nr]);
-            for ((e, a), b) in s.re[..nr].iter_mut().zip(now).zip(next) {
-                *e += a * u0 + b * u1;
+            let u = signal[k];
+            for (e, a) in s.re.iter_mut().zip(&self.input_re[g]) {
+                for l in 0..LANES {
+                    e[l] += a[l] * u;
+                }
             }
-            let (nr_, ni_) = (&self.now_r[g * nc..][..nc], &self.now_i[g * nc..][..nc]);
-            let (xr_, xi_) = (&self.next_r[g * nc..][..nc], &self.next_i[g * nc..][..nc]);
-            let (pr, pi) = (&mut s.pr[..nc], &mut s.pi[..nc]);
-            for i in 0..nc {
-                pr[i] += nr_[i] * u0 + xr_[i] * u1;
-                pi[i] += ni_[i] * u0 + xi_[i] * u1;
+            for ((pr, pi), (ar, ai)) in
+                s.pr.iter_mut()
+                    .zip(s.pi.iter_mut())
+                    .zip(self.input_r[g].iter().zip(&self.input_i[g]))
+            {
+                for l in 0..LANES {
+                    pr[l] += ar[l] * u;
+                    pi[l] += ai[l] * u;
+                }
             }
         }
     }
 
-    /// The outputs at samples k0 … k0 + len − 1 into `out[j]` (plus `direct(j, k)`), from the
-    /// state `s` at k0; returns the state at k0 + len (or at the last sample).
-    fn forced(
-        &self,
-        k0: usize,
-        len: usize,
-        mut s: ModalState,
-        out: &mut [&mut [f64]],
-        direct: &(dyn Fn(usize, usize) -> f64 + Sync),
-    ) -> ModalState {
-        for i in 0..len {
-            let k = k0 + i;
-            for (j, o) in out.iter_mut().enumerate() {
-                o[i] = self.output(j, &s) + direct(j, k);
+    /// η ± Σ_g next_g u_g,k: from the modal coordinates to the shifted ones (sign −1) and back
+    /// (sign +1).
+    fn shifted(&self, mut s: ModalState, k: usize, sign: f64) -> ModalState {
+        for (g, signal) in self.signals.iter().enumerate() {
+            let u = sign * signal[k];
+            for (e, b) in s.re.iter_mut().zip(&self.next_re[g]) {
+                for l in 0..LANES {
+                    e[l] += b[l] * u;
+                }
             }
-            if k + 1 == self.samples {
-                break;
+            for ((pr, pi), (br, bi)) in
+                s.pr.iter_mut()
+                    .zip(s.pi.iter_mut())
+                    .zip(self.next_r[g].iter().zip(&self.next_i[g]))
+            {
+                for l in 0..LANES {
+                    pr[l] += br[l] * u;
+                    pi[l] += bi[l] * u;
+                }
             }
-            self.step(&mut s, k);
         }
         s
     }
 
-    /// Adds to `out[j]` the free response from the state `s` over `len` samples.
+    /// The outputs at samples k0 … k0 + len − 1 into `out[j]`, from the modal state `s` at k0;
+    /// returns the state at k0 + len (or at the last sample).
+    #[inline(always)]
+    fn forced(&self, k0: usize, len: usize, s: ModalState, out: &mut [&mut [f64]]) -> ModalState {
+        let mut f = self.shifted(s, k0, -1.0);
+        for i in 0..len {
+            let k = k0 + i;
+            if i % FLUSH_EVERY == 0 {
+                f.flush();
+            }
+            for (j, o) in out.iter_mut().enumerate() {
+                let mut direct = 0.0;
+                for (b, signal) in self.feed[j].iter().zip(self.signals) {
+                    direct += b * signal[k];
+                }
+                o[i] = self.modal_output(j, &f) + direct;
+            }
+            if k + 1 == self.samples {
+                return self.shifted(f, k, 1.0);
+            }
+            self.step(&mut f, k);
+        }
+        self.shifted(f, k0 + len, 1.0)
+    }
+
+    /// Adds to `out[j]` the free response from the modal state `s` over `len` samples.
+    #[inline(always)]
     fn free(&self, len: usize, mut s: ModalState, out: &mut [&mut [f64]]) {
         for i in 0..len {
+            if i % FLUSH_EVERY == 0 {
+                s.flush();
+            }
             for (j, o) in out.iter_mut().enumerate() {
-                o[i] += self.output(j, &s);
+                o[i] += self.modal_output(j, &s);
             }
             self.decay(&mut s);
         }
@@ -259,30 +374,108 @@ impl HotLoop<'_> {
     /// e^{λhm} η: the free response m steps on.
     fn advanced(&self, s: &ModalState, m: usize) -> ModalState {
         let mut out = s.clone();
-        for (e, d) in out.re.iter_mut().zip(self.decay_re) {
-            *e *= d.powi(m as i32);
+        for (e, d) in out.re.iter_mut().zip(&self.decay_re) {
+            for l in 0..LANES {
+                e[l] *= d[l].powi(m as i32);
+            }
         }
-        for i in 0..self.nc {
-            let d = Complex64::new(self.decay_r[i], self.decay_i[i]).powu(m as u32);
-            let e = d * Complex64::new(s.pr[i], s.pi[i]);
-            out.pr[i] = e.re;
-            out.pi[i] = e.im;
+        for c in 0..out.pr.len() {
+            for l in 0..LANES {
+                let d = Complex64::new(self.decay_r[c][l], self.decay_i[c][l]).powu(m as u32);
+                let e = d * Complex64::new(s.pr[c][l], s.pi[c][l]);
+                out.pr[c][l] = e.re;
+                out.pi[c][l] = e.im;
+            }
         }
         out
     }
 
-    /// Every output at every sample from `start`. A long record is integrated as two halves at
-    /// once, the second from rest, and then the free response of the true state at the
-    /// half-way sample (e^{λh(k−m)} η_m per mode, the first half's end) is added to the second
-    /// half, in chunks on all threads: the recurrences are linear, so this is the sequential
-    /// result to rounding (tests/simspeed.rs holds it to 1e-12). The split is fixed by the
-    /// record's length, never by the number of threads, so a result is the same on any machine.
-    fn run(
+    /// The forced response of [`HotLoop::forced`], on the fastest loop for the model's shape.
+    fn forced_fast(
         &self,
-        start: ModalState,
-        direct: &(dyn Fn(usize, usize) -> f64 + Sync),
-        outputs: usize,
-    ) -> Vec<Vec<f64>> {
+        k0: usize,
+        len: usize,
+        s: ModalState,
+        out: &mut [&mut [f64]],
+    ) -> ModalState {
+        self.dispatch(Task::Forced { k0, len, s, out })
+            .expect("a forced stretch returns its final state")
+    }
+
+    /// The free response of [`HotLoop::free`], on the fastest loop for the model's shape.
+    fn free_fast(&self, len: usize, s: ModalState, out: &mut [&mut [f64]]) {
+        self.dispatch(Task::Free { len, s, out });
+    }
+
+    /// Runs a task on the [`FixedLoop`] of the model's shape where there is one, else on this
+    /// general loop (each on its AVX2 build where the CPU has it).
+    fn dispatch(&self, task: Task<'_, '_>) -> Option<ModalState> {
+        macro_rules! shapes {
+            ($(($r:literal, $c:literal)),*) => {
+                match (self.decay_re.len(), self.decay_r.len()) {
+                    $(($r, $c) => return FixedLoop::<$r, $c>::new(self).run(task),)*
+                    _ => {}
+                }
+            };
+        }
+        shapes!(
+            (0, 1),
+            (0, 2),
+            (0, 3),
+            (0, 4),
+            (1, 0),
+            (1, 1),
+            (1, 2),
+            (1, 3),
+            (1, 4),
+            (2, 0),
+            (2, 1),
+            (2, 2),
+            (2, 3),
+            (2, 4),
+            (3, 0),
+            (3, 1),
+            (3, 2),
+            (3, 3),
+            (3, 4),
+            (4, 0),
+            (4, 1),
+            (4, 2),
+            (4, 3),
+            (4, 4)
+        );
+        #[cfg(target_arch = "x86_64")]
+        if std::arch::is_x86_feature_detected!("avx2") {
+            // SAFETY: the CPU supports AVX2, checked on the line above.
+            return unsafe { self.general_avx2(task) };
+        }
+        self.general(task)
+    }
+
+    #[cfg(target_arch = "x86_64")]
+    #[target_feature(enable = "avx2")]
+    fn general_avx2(&self, task: Task<'_, '_>) -> Option<ModalState> {
+        self.general(task)
+    }
+
+    #[inline(always)]
+    fn general(&self, task: Task<'_, '_>) -> Option<ModalState> {
+        match task {
+            Task::Forced { k0, len, s, out } => Some(self.forced(k0, len, s, out)),
+            Task::Free { len, s, out } => {
+                self.free(len, s, out);
+                None
+            }
+        }
+    }
+
+    /// A long record is integrated as two halves at once, the second from rest, and then the
+    /// free response of the true state at the half-way sample (e^{λh(k−m)} η_m per mode, the
+    /// first half's end) is added to the second half, in chunks on all threads: the recurrences
+    /// are linear, so this is the sequential result to rounding (tests/simspeed.rs holds it to
+    /// 1e-12). The split is fixed by the record's length, never by the number of threads, so a
+    /// result is the same on any machine.
+    fn run(&self, start: ModalState, outputs: usize) -> Vec<Vec<f64>> {
         use rayon::prelude::*;
         let n = self.samples;
         let mut result: Vec<Vec<f64>> = (0..outputs).map(|_| vec![0.0; n]).collect();
@@ -291,20 +484,16 @@ impl HotLoop<'_> {
         }
         if n < SPLIT_MIN_SAMPLES {
             let mut out: Vec<&mut [f64]> = result.iter_mut().map(|o| o.as_mut_slice()).collect();
-            self.forced(0, n, start, &mut out, direct);
+            self.forced_fast(0, n, start, &mut out);
             return result;
         }
         let half = n / 2;
         let (mut first, mut second): (Vec<&mut [f64]>, Vec<&mut [f64]>) =
             result.iter_mut().map(|o| o.split_at_mut(half)).unzip();
-        let zero = ModalState {
-            re: vec![0.0; self.nr],
-            pr: vec![0.0; self.nc],
-            pi: vec![0.0; self.nc],
-        };
+        let zero = ModalState::zero(start.re.len(), start.pr.len());
         let (at_half, _) = rayon::join(
-            || self.forced(0, half, start, &mut first, direct),
-            || self.forced(half, n - half, zero, &mut second, direct),
+            || self.forced_fast(0, half, start, &mut first),
+            || self.forced_fast(half, n - half, zero, &mut second),
         );
         // The second half's free response, chunk by chunk from e^{λh·offset} η_m.
         let mut chunks: Vec<Vec<&mut [f64]>> = Vec::new();
@@ -318,31 +507,233 @@ impl HotLoop<'_> {
         }
         chunks.par_iter_mut().enumerate().for_each(|(c, out)| {
             let len = out[0].len();
-            self.free(len, self.advanced(&at_half, c * FREE_CHUNK), out);
+            self.free_fast(len, self.advanced(&at_half, c * FREE_CHUNK), out);
         });
         result
     }
 }
 
-/// Σ a_i b_i over the shorter of two slices, in four interleaved partial sums (so the additions
-/// of one output are not one chain of dependent adds; the order is fixed, so the result is the
-/// same on every run).
-fn dot(a: &[f64], b: &[f64]) -> f64 {
-    let n = a.len().min(b.len());
-    let (a, b) = (&a[..n], &b[..n]);
-    let mut acc = [0.0f64; 4];
-    let mut chunks = a.chunks_exact(4).zip(b.chunks_exact(4));
-    for (x, y) in &mut chunks {
-        for l in 0..4 {
-            acc[l] += x[l] * y[l];
+/// Sets the coordinates below [`FLUSH_BELOW`] to zero.
+#[inline(always)]
+fn flush_lanes(groups: &mut [Lane]) {
+    for lane in groups.iter_mut() {
+        for v in lane.iter_mut() {
+            if v.abs() < FLUSH_BELOW {
+                *v = 0.0;
+            }
         }
     }
-    let tail: f64 = a[n - n % 4..]
-        .iter()
-        .zip(&b[n - n % 4..])
-        .map(|(x, y)| x * y)
-        .sum();
-    (acc[0] + acc[1]) + (acc[2] + acc[3]) + tail
+}
+
+/// A lane-group table as an array of R groups (its length is R by construction).
+fn fixed<const R: usize>(table: &[Lane]) -> [Lane; R] {
+    table
+        .try_into()
+        .expect("a table has one lane group per group of modes")
+}
+
+/// [`HotLoop`] with its numbers of real (R) and pair (C) lane groups known when compiled: the
+/// same operations in the same order as [`HotLoop::forced`] and [`HotLoop::free`] (so the
+/// same bits, which the tests check), but with the state in registers across a step instead of
+/// in memory. Built for the shapes up to four groups of each ([`HotLoop::forced_dispatch`]);
+/// larger models take the general loop.
+struct FixedLoop<'h, 'a, const R: usize, const C: usize> {
+    hot: &'h HotLoop<'a>,
+    decay_re: [Lane; R],
+    decay_r: [Lane; C],
+    decay_i: [Lane; C],
+    /// Per distinct input: its coefficients and its samples.
+    inputs: Vec<(Coefficients<R, C>, &'a [f64])>,
+    /// Per output: its coefficients.
+    outputs: Vec<Coefficients<R, C>>,
+}
+
+/// One coefficient per mode in lane groups: of the real poles, and of the pairs' real and
+/// imaginary parts.
+struct Coefficients<const R: usize, const C: usize> {
+    re: [Lane; R],
+    r: [Lane; C],
+    i: [Lane; C],
+}
+
+impl<const R: usize, const C: usize> Coefficients<R, C> {
+    fn of(re: &[Lane], r: &[Lane], i: &[Lane]) -> Self {
+        Coefficients {
+            re: fixed(re),
+            r: fixed(r),
+            i: fixed(i),
+        }
+    }
+}
+
+impl<'h, 'a, const R: usize, const C: usize> FixedLoop<'h, 'a, R, C> {
+    fn new(hot: &'h HotLoop<'a>) -> Self {
+        FixedLoop {
+            hot,
+            decay_re: fixed(&hot.decay_re),
+            decay_r: fixed(&hot.decay_r),
+            decay_i: fixed(&hot.decay_i),
+            inputs: (0..hot.signals.len())
+                .map(|g| {
+                    let table =
+                        Coefficients::of(&hot.input_re[g], &hot.input_r[g], &hot.input_i[g]);
+                    (table, hot.signals[g])
+                })
+                .collect(),
+            outputs: (0..hot.out_re.len())
+                .map(|j| Coefficients::of(&hot.out_re[j], &hot.out_cr[j], &hot.out_ci[j]))
+                .collect(),
+        }
+    }
+
+    #[inline(always)]
+    fn modal_output(&self, j: usize, re: &[Lane; R], pr: &[Lane; C], pi: &[Lane; C]) -> f64 {
+        let c = &self.outputs[j];
+        let mut acc = [0.0; LANES];
+        for g in 0..R {
+            for l in 0..LANES {
+                acc[l] += c.re[g][l] * re[g][l];
+            }
+        }
+        for g in 0..C {
+            for l in 0..LANES {
+                acc[l] += c.r[g][l] * pr[g][l];
+                acc[l] += c.i[g][l] * pi[g][l];
+            }
+        }
+        (acc[0] + acc[1]) + (acc[2] + acc[3])
+    }
+
+    #[inline(always)]
+    fn decay(&self, re: &mut [Lane; R], pr: &mut [Lane; C], pi: &mut [Lane; C]) {
+        for g in 0..R {
+            for l in 0..LANES {
+                re[g][l] *= self.decay_re[g][l];
+            }
+        }
+        for g in 0..C {
+            for l in 0..LANES {
+                let (a, b) = (pr[g][l], pi[g][l]);
+                pr[g][l] = self.decay_r[g][l] * a - self.decay_i[g][l] * b;
+                pi[g][l] = self.decay_r[g][l] * b + self.decay_i[g][l] * a;
+            }
+        }
+    }
+
+    fn state(s: &ModalState) -> ([Lane; R], [Lane; C], [Lane; C]) {
+        (fixed(&s.re), fixed(&s.pr), fixed(&s.pi))
+    }
+
+    fn modal_state(re: [Lane; R], pr: [Lane; C], pi: [Lane; C]) -> ModalState {
+        ModalState {
+            re: re.to_vec(),
+            pr: pr.to_vec(),
+            pi: pi.to_vec(),
+        }
+    }
+
+    /// [`HotLoop::forced`].
+    #[inline(always)]
+    fn forced(&self, k0: usize, len: usize, s: ModalState, out: &mut [&mut [f64]]) -> ModalState {
+        let hot = self.hot;
+        let (mut re, mut pr, mut pi) = Self::state(&hot.shifted(s, k0, -1.0));
+        for i in 0..len {
+            let k = k0 + i;
+            if i % FLUSH_EVERY == 0 {
+                flush_lanes(&mut re);
+                flush_lanes(&mut pr);
+                flush_lanes(&mut pi);
+            }
+            for (j, o) in out.iter_mut().enumerate() {
+                let mut direct = 0.0;
+                for (b, signal) in hot.feed[j].iter().zip(hot.signals) {
+                    direct += b * signal[k];
+                }
+                o[i] = self.modal_output(j, &re, &pr, &pi) + direct;
+            }
+            if k + 1 == hot.samples {
+                return hot.shifted(Self::modal_state(re, pr, pi), k, 1.0);
+            }
+            self.decay(&mut re, &mut pr, &mut pi);
+            for (a, signal) in &self.inputs {
+                let u = signal[k];
+                for g in 0..R {
+                    for l in 0..LANES {
+                        re[g][l] += a.re[g][l] * u;
+                    }
+                }
+                for g in 0..C {
+                    for l in 0..LANES {
+                        pr[g][l] += a.r[g][l] * u;
+                        pi[g][l] += a.i[g][l] * u;
+                    }
+                }
+            }
+        }
+        hot.shifted(Self::modal_state(re, pr, pi), k0 + len, 1.0)
+    }
+
+    /// [`HotLoop::free`].
+    #[inline(always)]
+    fn free(&self, len: usize, s: ModalState, out: &mut [&mut [f64]]) {
+        let (mut re, mut pr, mut pi) = Self::state(&s);
+        for i in 0..len {
+            if i % FLUSH_EVERY == 0 {
+                flush_lanes(&mut re);
+                flush_lanes(&mut pr);
+                flush_lanes(&mut pi);
+            }
+            for (j, o) in out.iter_mut().enumerate() {
+                o[i] += self.modal_output(j, &re, &pr, &pi);
+            }
+            self.decay(&mut re, &mut pr, &mut pi);
+        }
+    }
+
+    /// Either loop on the AVX2 build where the CPU has it: AVX2 without FMA changes the width of
+    /// the vectors, not the operations or their order (Rust never fuses a multiply and an add on
+    /// its own), so both builds give the same bits.
+    fn run(&self, task: Task<'_, '_>) -> Option<ModalState> {
+        #[cfg(target_arch = "x86_64")]
+        if std::arch::is_x86_feature_detected!("avx2") {
+            // SAFETY: the CPU supports AVX2, checked on the line above.
+            return unsafe { self.run_avx2(task) };
+        }
+        self.run_task(task)
+    }
+
+    #[cfg(target_arch = "x86_64")]
+    #[target_feature(enable = "avx2")]
+    fn run_avx2(&self, task: Task<'_, '_>) -> Option<ModalState> {
+        self.run_task(task)
+    }
+
+    #[inline(always)]
+    fn run_task(&self, task: Task<'_, '_>) -> Option<ModalState> {
+        match task {
+            Task::Forced { k0, len, s, out } => Some(self.forced(k0, len, s, out)),
+            Task::Free { len, s, out } => {
+                self.free(len, s, out);
+                None
+            }
+        }
+    }
+}
+
+/// A stretch of the hot loop's work: the forced response from a state, or the free response
+/// added to outputs.
+enum Task<'o, 's> {
+    Forced {
+        k0: usize,
+        len: usize,
+        s: ModalState,
+        out: &'o mut [&'s mut [f64]],
+    },
+    Free {
+        len: usize,
+        s: ModalState,
+        out: &'o mut [&'s mut [f64]],
+    },
 }
 
 /// (e^z − 1)/z and (e^z − 1 − z)/z², by their series near z = 0.
@@ -674,10 +1065,11 @@ impl TimeIntegrator {
                 let mut distinct: Vec<usize> = Vec::new();
                 let group_of: Vec<usize> = (0..inputs)
                     .map(|g| {
-                        match distinct
-                            .iter()
-                            .position(|&d| ground.samples[d] == ground.samples[g])
-                        {
+                        let same = |d: usize| {
+                            let (a, b) = (ground.samples[d], ground.samples[g]);
+                            std::ptr::eq(a, b) || a == b
+                        };
+                        match distinct.iter().position(|&d| same(d)) {
                             Some(i) => i,
                             None => {
                                 distinct.push(g);
@@ -687,83 +1079,77 @@ impl TimeIntegrator {
                     })
                     .collect();
                 let groups = distinct.len();
-                let merged = |table: &Vec<Vec<Complex64>>, r: usize| -> Vec<Complex64> {
-                    let mut out = vec![Complex64::default(); groups];
-                    for g in 0..inputs {
-                        out[group_of[g]] += table[r][g];
-                    }
-                    out
+                let merged = |table: &Vec<Vec<Complex64>>, r: usize, group: usize| -> Complex64 {
+                    (0..inputs)
+                        .filter(|&g| group_of[g] == group)
+                        .map(|g| table[r][g])
+                        .sum()
                 };
                 // Real poles in real arithmetic (their shapes and coordinates are real), pairs
-                // in complex with real and imaginary parts apart: the hot loop is a few
-                // multiply-adds per mode and sample over contiguous arrays, the modes of one
-                // sample independent of each other (so the compiler vectorises across them).
-                // Tables are laid out [group][mode].
+                // in complex with real and imaginary parts apart, each in lane groups: the hot
+                // loop is a few multiply-adds per mode and sample over contiguous arrays, the
+                // modes of one sample independent of each other.
                 let (real, pairs): (Vec<usize>, Vec<usize>) =
                     (0..eta.len()).partition(|&r| m.lambda[r].im == 0.0);
-                let (nr, nc) = (real.len(), pairs.len());
-                let eta_re: Vec<f64> = real.iter().map(|&r| eta[r].re).collect();
-                let decay_re: Vec<f64> = real.iter().map(|&r| m.decay[r].re).collect();
-                let by_group = |table: &Vec<Vec<Complex64>>, modes: &[usize]| -> Vec<Complex64> {
-                    let per_mode: Vec<Vec<Complex64>> =
-                        modes.iter().map(|&r| merged(table, r)).collect();
-                    (0..groups)
-                        .flat_map(|g| per_mode.iter().map(move |row| row[g]))
-                        .collect()
+                // e^{λh} next + now, the input coefficient in the shifted coordinates.
+                let input = |r: usize, group: usize| {
+                    m.decay[r] * merged(&m.next, r, group) + merged(&m.now, r, group)
                 };
-                let now_re: Vec<f64> = by_group(&m.now, &real).iter().map(|z| z.re).collect();
-                let next_re: Vec<f64> = by_group(&m.next, &real).iter().map(|z| z.re).collect();
-                let pr: Vec<f64> = pairs.iter().map(|&r| eta[r].re).collect();
-                let pi: Vec<f64> = pairs.iter().map(|&r| eta[r].im).collect();
-                let decay_r: Vec<f64> = pairs.iter().map(|&r| m.decay[r].re).collect();
-                let decay_i: Vec<f64> = pairs.iter().map(|&r| m.decay[r].im).collect();
-                let now_c = by_group(&m.now, &pairs);
-                let next_c = by_group(&m.next, &pairs);
-                let (now_r, now_i): (Vec<f64>, Vec<f64>) =
-                    now_c.iter().map(|z| (z.re, z.im)).unzip();
-                let (next_r, next_i): (Vec<f64>, Vec<f64>) =
-                    next_c.iter().map(|z| (z.re, z.im)).unzip();
-                let coeff_re: Vec<Vec<f64>> = coeff
-                    .iter()
-                    .map(|c| real.iter().map(|&r| c[r].re).collect())
-                    .collect();
+                let per_group = |value: &dyn Fn(usize, usize) -> f64, modes: &[usize]| {
+                    (0..groups)
+                        .map(|group| lanes(modes.iter().map(|&r| value(r, group))))
+                        .collect::<Vec<_>>()
+                };
+                let per_output = |value: &dyn Fn(usize, usize) -> f64, modes: &[usize]| {
+                    (0..outputs.len())
+                        .map(|j| lanes(modes.iter().map(|&r| value(r, j))))
+                        .collect::<Vec<_>>()
+                };
                 // Re(c η) = c.re η.re − c.im η.im.
-                let coeff_cr: Vec<Vec<f64>> = coeff
+                let feed: Vec<Vec<f64>> = coeff
                     .iter()
-                    .map(|c| pairs.iter().map(|&r| c[r].re).collect())
-                    .collect();
-                let coeff_ci: Vec<Vec<f64>> = coeff
-                    .iter()
-                    .map(|c| pairs.iter().map(|&r| -c[r].im).collect())
+                    .map(|c| {
+                        (0..groups)
+                            .map(|group| {
+                                (0..eta.len())
+                                    .map(|r| (c[r] * merged(&m.next, r, group)).re)
+                                    .sum()
+                            })
+                            .collect()
+                    })
                     .collect();
                 let signals: Vec<&[f64]> = distinct.iter().map(|&d| ground.samples[d]).collect();
                 let hot = HotLoop {
-                    nr,
-                    nc,
-                    decay_re: &decay_re,
-                    now_re: &now_re,
-                    next_re: &next_re,
-                    decay_r: &decay_r,
-                    decay_i: &decay_i,
-                    now_r: &now_r,
-                    now_i: &now_i,
-                    next_r: &next_r,
-                    next_i: &next_i,
-                    coeff_re: &coeff_re,
-                    coeff_cr: &coeff_cr,
-                    coeff_ci: &coeff_ci,
+                    decay_re: lanes(real.iter().map(|&r| m.decay[r].re)),
+                    decay_r: lanes(pairs.iter().map(|&r| m.decay[r].re)),
+                    decay_i: lanes(pairs.iter().map(|&r| m.decay[r].im)),
+                    input_re: per_group(&|r, g| input(r, g).re, &real),
+                    input_r: per_group(&|r, g| input(r, g).re, &pairs),
+                    input_i: per_group(&|r, g| input(r, g).im, &pairs),
+                    next_re: per_group(&|r, g| merged(&m.next, r, g).re, &real),
+                    next_r: per_group(&|r, g| merged(&m.next, r, g).re, &pairs),
+                    next_i: per_group(&|r, g| merged(&m.next, r, g).im, &pairs),
+                    out_re: per_output(&|r, j| coeff[j][r].re, &real),
+                    out_cr: per_output(&|r, j| coeff[j][r].re, &pairs),
+                    out_ci: per_output(&|r, j| -coeff[j][r].im, &pairs),
+                    feed,
                     signals: &signals,
                     samples,
                 };
-                let start = ModalState { re: eta_re, pr, pi };
-                let direct = |j: usize, k: usize| {
-                    if grounded[j] {
-                        ground_acceleration(outputs[j], k)
-                    } else {
-                        0.0
-                    }
+                let start = ModalState {
+                    re: lanes(real.iter().map(|&r| eta[r].re)),
+                    pr: lanes(pairs.iter().map(|&r| eta[r].re)),
+                    pi: lanes(pairs.iter().map(|&r| eta[r].im)),
                 };
-                result = hot.run(start, &direct, outputs.len());
+                result = hot.run(start, outputs.len());
+                // M⁻¹ f(t_k) of the outputs on ground links, added after the modal sum.
+                for (j, o) in result.iter_mut().enumerate() {
+                    if grounded[j] {
+                        for (k, v) in o.iter_mut().enumerate() {
+                            *v += ground_acceleration(outputs[j], k);
+                        }
+                    }
+                }
             }
             None => {
                 for (g, input) in self.system.ground_inputs.iter().enumerate() {
@@ -937,4 +1323,100 @@ pub fn sample_rate_rules(
     let minimum =
         (BAND_FACTOR_MIN * band_top_hz).max(crossing.map_or(0.0, |c| FEATURE_SAMPLES_MIN * c));
     (nice_ceiling(default), minimum)
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    /// A hot loop of R real and C pair lane groups with made-up coefficients (stable decays,
+    /// every lane of every table set), two distinct inputs and two outputs.
+    fn made_up<'a>(r: usize, c: usize, signals: &'a [&'a [f64]]) -> HotLoop<'a> {
+        let mut seed = 0x9e37_79b9_7f4a_7c15u64;
+        let mut next = move |scale: f64| {
+            seed ^= seed << 13;
+            seed ^= seed >> 7;
+            seed ^= seed << 17;
+            scale * ((seed >> 11) as f64 / (1u64 << 53) as f64 - 0.5)
+        };
+        let mut table = |n: usize, scale: f64| -> Vec<Lane> {
+            (0..n)
+                .map(|_| [next(scale), next(scale), next(scale), next(scale)])
+                .collect()
+        };
+        // Slow decays (0.981–0.999, and |e^{λh}| < 0.99 for the pairs), so the free response
+        // lasts the record.
+        let decay_re: Vec<Lane> = table(r, 0.018)
+            .iter()
+            .map(|l| l.map(|v| 0.99 + v))
+            .collect();
+        let decay_r: Vec<Lane> = table(c, 0.04).iter().map(|l| l.map(|v| 0.95 + v)).collect();
+        let decay_i = table(c, 0.4);
+        let groups = signals.len();
+        HotLoop {
+            decay_re,
+            decay_r,
+            decay_i,
+            input_re: (0..groups).map(|_| table(r, 1.0)).collect(),
+            input_r: (0..groups).map(|_| table(c, 1.0)).collect(),
+            input_i: (0..groups).map(|_| table(c, 1.0)).collect(),
+            next_re: (0..groups).map(|_| table(r, 0.1)).collect(),
+            next_r: (0..groups).map(|_| table(c, 0.1)).collect(),
+            next_i: (0..groups).map(|_| table(c, 0.1)).collect(),
+            out_re: (0..2).map(|_| table(r, 3.0)).collect(),
+            out_cr: (0..2).map(|_| table(c, 3.0)).collect(),
+            out_ci: (0..2).map(|_| table(c, 3.0)).collect(),
+            feed: (0..2)
+                .map(|j| vec![0.25 * j as f64 - 0.1; groups])
+                .collect(),
+            signals,
+            samples: signals[0].len(),
+        }
+    }
+
+    #[test]
+    fn the_fixed_shape_loops_are_the_general_loop_bit_for_bit() {
+        let n = 3000;
+        let u: Vec<f64> = (0..n).map(|k| (k as f64 * 0.013).sin()).collect();
+        let w: Vec<f64> = (0..n).map(|k| (k as f64 * 0.007).cos() * 0.5).collect();
+        let signals: Vec<&[f64]> = vec![&u, &w];
+        for (r, c) in [(3, 1), (0, 2), (4, 4), (1, 0), (2, 3)] {
+            let hot = made_up(r, c, &signals);
+            let start = ModalState {
+                re: (0..r)
+                    .map(|g| [0.1 * g as f64, -0.2, 0.3, 1e-260])
+                    .collect(),
+                pr: (0..c).map(|g| [0.05 * g as f64, 0.2, -0.1, 0.0]).collect(),
+                pi: (0..c).map(|_| [0.3, -0.05, 1e-300, 0.7]).collect(),
+            };
+            let run = |fast: bool, forced: bool| {
+                let mut a = vec![0.5; n - 7];
+                let mut b = vec![-0.25; n - 7];
+                let mut out: Vec<&mut [f64]> = vec![&mut a, &mut b];
+                let end = match (fast, forced) {
+                    (true, true) => Some(hot.forced_fast(7, n - 7, start.clone(), &mut out)),
+                    (false, true) => Some(hot.forced(7, n - 7, start.clone(), &mut out)),
+                    (true, false) => {
+                        hot.free_fast(n - 7, start.clone(), &mut out);
+                        None
+                    }
+                    (false, false) => {
+                        hot.free(n - 7, start.clone(), &mut out);
+                        None
+                    }
+                };
+                (a, b, end.map(|s| (s.re, s.pr, s.pi)))
+            };
+            for forced in [true, false] {
+                let (fast, general) = (run(true, forced), run(false, forced));
+                assert!(fast == general, "R = {r}, C = {c}, forced = {forced}");
+                assert!(fast.0.iter().all(|v| v.is_finite()));
+                let moved = fast.0.iter().filter(|v| **v != 0.5).count();
+                assert!(
+                    moved > n / 4,
+                    "R = {r}, C = {c}, forced = {forced}: {moved}"
+                );
+            }
+        }
+    }
 }

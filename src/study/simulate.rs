@@ -31,6 +31,7 @@ use crate::model::Model;
 use crate::response::frf::Quantity;
 use crate::response::time::{GroundMotion, InitialState, TimeIntegrator};
 use rayon::prelude::*;
+use std::sync::Arc;
 
 // The sampling rules and the sample limit belong to the time response (the route objectives use
 // them too); re-exported here, where front ends have always found them.
@@ -83,8 +84,9 @@ pub struct GroundTrace {
     /// Wheel radius, m (0 for a point contact).
     pub radius_m: f64,
     /// The input the link sees at each sample (m): the profile height for a point contact, the
-    /// hub's rise for a wheel.
-    pub height_m: Vec<f64>,
+    /// hub's rise for a wheel. Links that meet the same ground (every link of a model without
+    /// wheels) share one series.
+    pub height_m: Arc<Vec<f64>>,
 }
 
 /// One output's time series and its summary.
@@ -193,6 +195,10 @@ pub fn simulate_cushions(
     Ok(out)
 }
 
+/// Samples per task of a point contact's trace: each task works out its abscissae and heights
+/// in memory it reuses, not in record-long buffers.
+const ENVELOPE_CHUNK: usize = 1 << 15;
+
 /// What every cushion on one course shares: the sampling, the laid profile and the ground each
 /// link meets (the wheels' geometry is the model's, not the cushion's).
 #[derive(Clone)]
@@ -298,16 +304,30 @@ impl Course {
         let time_s: Vec<f64> = (0..samples).map(|k| k as f64 * h).collect();
         let mut ground: Vec<GroundTrace> = Vec::with_capacity(geometry.len());
         for (link, position_m, radius_m) in geometry {
-            // Links with the same geometry (every link without wheels) see the same trace.
+            // Links with the same geometry (every link without wheels) share one trace.
             let height_m = match ground
                 .iter()
                 .find(|g| g.position_m == position_m && g.radius_m == radius_m)
             {
-                Some(same) => same.height_m.clone(),
+                Some(same) => Arc::clone(&same.height_m),
                 None => {
+                    // Where the link is on the path at each sample.
                     let behind = lead - position_m;
-                    let x: Vec<f64> = time_s.par_iter().map(|t| speed * t - behind).collect();
-                    wheel::envelope(&path.points, radius_m, &x)
+                    let at =
+                        |t: &[f64]| -> Vec<f64> { t.iter().map(|t| speed * t - behind).collect() };
+                    Arc::new(if radius_m == 0.0 {
+                        // A point contact, a chunk at a time (no record-long abscissae).
+                        let mut height = vec![0.0; samples];
+                        height
+                            .par_chunks_mut(ENVELOPE_CHUNK)
+                            .zip(time_s.par_chunks(ENVELOPE_CHUNK))
+                            .for_each(|(out, t)| {
+                                out.copy_from_slice(&wheel::envelope(&path.points, 0.0, &at(t)));
+                            });
+                        height
+                    } else {
+                        wheel::envelope(&path.points, radius_m, &at(&time_s))
+                    })
                 }
             };
             ground.push(GroundTrace {
