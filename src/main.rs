@@ -3,7 +3,6 @@
 mod cli;
 
 use clap::Parser;
-use std::io::Write;
 use std::process::ExitCode;
 
 fn main() -> ExitCode {
@@ -22,12 +21,9 @@ fn main() -> ExitCode {
         }
     };
     match cli::run(args) {
-        Ok(pieces) => {
-            let mut out = std::io::stdout().lock();
-            let written = pieces
-                .iter()
-                .try_for_each(|p| out.write_all(p.as_bytes()))
-                .and_then(|_| out.flush());
+        Ok(output) => {
+            // Everything was checked before `run` returned: only the writing can fail now.
+            let written = output.write_to(&mut std::io::stdout().lock());
             match written {
                 Ok(()) => ExitCode::SUCCESS,
                 // A closed pipe (`| head`) is not an error worth a message.

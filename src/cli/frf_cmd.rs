@@ -1,6 +1,7 @@
 //! `cushionopt frf` and `cushionopt compare`.
 
 use super::output::{self, human, Cell, Column, Format, Table};
+use super::stream::{NumericCsv, Output};
 use super::{resolve_dof, CliError, FormatArgs, ModelArgs};
 use clap::{Args, ValueEnum};
 use cushionopt::error::{Input, InputError, Location};
@@ -200,8 +201,8 @@ struct Series {
     amplitude: Option<Vec<f64>>,
 }
 
-/// The output comes in pieces, written in order (see [`output::numeric_csv`]).
-pub fn run(a: &FrfArgs) -> Result<Vec<String>, CliError> {
+/// The CSV form is a [`NumericCsv`], formatted as it is written.
+pub fn run(a: &FrfArgs) -> Result<Output, CliError> {
     let scenario = a.model.scenario()?;
     let model = &scenario.model;
     let excitation = parse_input(model, &a.input)?;
@@ -361,9 +362,9 @@ pub fn run(a: &FrfArgs) -> Result<Vec<String>, CliError> {
                     .collect(),
                 frequency_hz,
             };
-            Ok(vec![
+            Ok(Output::Text(
                 serde_json::to_string(&doc).map_err(|e| CliError::Failure(e.to_string()))? + "\n",
-            ])
+            ))
         }
         fmt => {
             let mut header = vec!["frequency_hz".to_string()];
@@ -376,15 +377,14 @@ pub fn run(a: &FrfArgs) -> Result<Vec<String>, CliError> {
                 }
             }
             if fmt == Format::Csv {
-                let mut columns: Vec<&[f64]> = vec![&frequency_hz];
-                for s in &series {
-                    columns.push(&s.magnitude);
-                    columns.push(&s.phase_deg);
-                    if let Some(amp) = &s.amplitude {
-                        columns.push(amp);
-                    }
+                // The series move into the table: no copy of the columns.
+                let mut columns = vec![frequency_hz];
+                for s in series {
+                    columns.push(s.magnitude);
+                    columns.push(s.phase_deg);
+                    columns.extend(s.amplitude);
                 }
-                return Ok(output::numeric_csv(&header, &columns));
+                return Ok(Output::Csv(NumericCsv::new(header, columns)?));
             }
             let mut columns = vec![Column::number("frequency", "Hz").key()];
             for s in &series {
@@ -432,7 +432,7 @@ pub fn run(a: &FrfArgs) -> Result<Vec<String>, CliError> {
             for (s, p) in series.iter().zip(&peaks) {
                 text.push_str(&format!("# peak of {}: {}\n", column(s), peak_words(p)));
             }
-            Ok(vec![text + &table.render(a.format.wide)])
+            Ok(Output::Text(text + &table.render(a.format.wide)))
         }
     }
 }

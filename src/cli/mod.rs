@@ -1,7 +1,8 @@
 //! The command line: argument definitions, loading of models and catalogues, and dispatch.
 //!
-//! Every command builds its whole output in memory and prints it only when nothing failed, so a
-//! bad input leaves stdout empty (exit 2) and a failure leaves it empty too (exit 1).
+//! Every command checks its whole output before any of it is printed, so a bad input leaves
+//! stdout empty (exit 2) and a failure leaves it empty too (exit 1). Text is built in memory; a
+//! large numeric CSV table is checked whole, then formatted as it is written ([`stream`]).
 
 pub mod catalog_cmd;
 pub mod client_args;
@@ -19,6 +20,7 @@ pub mod rank_cmd;
 pub mod report_cmd;
 pub mod robust_args;
 pub mod simulate_cmd;
+pub mod stream;
 pub mod whatif_cmd;
 
 use clap::{Args, Parser, Subcommand};
@@ -321,8 +323,8 @@ pub fn resolve_dof(model: &Model, id: &str, input: Input) -> Result<usize, CliEr
     Ok(cushionopt::study::dof(model, id, input)?)
 }
 
-/// Runs a command; its output comes as pieces to be written in order.
-pub fn run(cli: Cli) -> Result<Vec<String>, CliError> {
+/// Runs a command: its whole output, checked and ready to be written ([`stream::Output`]).
+pub fn run(cli: Cli) -> Result<stream::Output, CliError> {
     let text = match cli.command {
         Command::Frf(a) => return frf_cmd::run(&a),
         Command::Simulate(a) => return simulate_cmd::run(&a),
@@ -337,7 +339,7 @@ pub fn run(cli: Cli) -> Result<Vec<String>, CliError> {
         Command::Report(a) => report_cmd::run(&a),
         Command::Exposure(a) => exposure_cmd::run(&a),
     }?;
-    Ok(vec![text])
+    Ok(stream::Output::Text(text))
 }
 
 /// The `--format` option shared by all commands.

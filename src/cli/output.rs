@@ -121,61 +121,6 @@ pub fn csv(header: &[String], rows: &[Vec<String>]) -> String {
     String::from_utf8(w.into_inner().unwrap_or_default()).unwrap_or_default()
 }
 
-/// CSV of numeric columns (`columns[k][i]` is column k of row i), formatted in parallel with
-/// zmij's shortest round-trip representation, as pieces to be written in order. This is the hot
-/// path of a 100 000-point `frf`: one buffer per chunk of rows instead of one string per number,
-/// and no final copy into one string.
-pub fn numeric_csv(header: &[String], columns: &[&[f64]]) -> Vec<String> {
-    numeric_csv_with(header, columns, None)
-}
-
-/// [`numeric_csv`] for a record sampled at `sample_rate_hz` whose first column is the time of
-/// row k (k/fs to rounding): the same text, the time column formatted faster where it can be
-/// ([`SampleClock`]).
-pub fn numeric_csv_sampled(
-    header: &[String],
-    columns: &[&[f64]],
-    sample_rate_hz: f64,
-) -> Vec<String> {
-    numeric_csv_with(header, columns, SampleClock::new(sample_rate_hz))
-}
-
-fn numeric_csv_with(
-    header: &[String],
-    columns: &[&[f64]],
-    clock: Option<SampleClock>,
-) -> Vec<String> {
-    use rayon::prelude::*;
-    const ROWS: usize = 8192;
-    let rows = columns.first().map_or(0, |c| c.len());
-    let mut pieces = vec![csv(header, &[])];
-    pieces.par_extend((0..rows.div_ceil(ROWS)).into_par_iter().map(|chunk| {
-        let range = chunk * ROWS..((chunk + 1) * ROWS).min(rows);
-        let mut s = String::with_capacity(range.len() * columns.len() * 24);
-        let mut buffer = zmij::Buffer::new();
-        let mut time = [0u8; 40];
-        for i in range {
-            for (k, column) in columns.iter().enumerate() {
-                if k > 0 {
-                    s.push(',');
-                }
-                let v = column[i];
-                match clock
-                    .as_ref()
-                    .filter(|_| k == 0)
-                    .and_then(|c| c.format(i, v, &mut time))
-                {
-                    Some(text) => s.push_str(text),
-                    None => s.push_str(buffer.format(v)),
-                }
-            }
-            s.push('\n');
-        }
-        s
-    }));
-    pieces
-}
-
 /// The times of a record sampled at a rate of 2^a·5^b Hz (2000 Hz, 1 kHz, 1024 Hz…) are exact
 /// decimals, k/fs = k·u/10^d with integer u: where the stored time is the double nearest to k/fs
 /// (as `(k as f64) / fs` is, division being correctly rounded), its shortest round-trip text
@@ -276,11 +221,30 @@ pub fn check_finite<'a>(
     what: &str,
 ) -> Result<(), CliError> {
     if values.into_iter().any(|v| !v.is_finite()) {
-        return Err(CliError::Failure(format!(
-            "internal error: a non-finite value in {what}; please report it with the command you ran"
-        )));
+        return Err(non_finite(what));
     }
     Ok(())
+}
+
+/// [`check_finite`] of a long series, read in blocks without an early exit inside a block so
+/// the compiler vectorises it (about 8 times as fast as the plain loop at 10^6 values).
+pub fn check_all_finite(values: &[f64], what: &str) -> Result<(), CliError> {
+    let mut blocks = values.chunks_exact(64);
+    let finite = blocks
+        .by_ref()
+        .all(|b| b.iter().fold(true, |ok, v| ok & v.is_finite()))
+        && blocks.remainder().iter().all(|v| v.is_finite());
+    if finite {
+        Ok(())
+    } else {
+        Err(non_finite(what))
+    }
+}
+
+fn non_finite(what: &str) -> CliError {
+    CliError::Failure(format!(
+        "internal error: a non-finite value in {what}; please report it with the command you ran"
+    ))
 }
 
 /// The widest a table may print before its least useful columns are dropped (`--wide` keeps
@@ -837,9 +801,16 @@ mod tests {
             })
             .collect();
         let header = vec!["time_s".to_string(), "v".to_string()];
-        let columns: Vec<&[f64]> = vec![&time, &values];
-        let plain = numeric_csv(&header, &columns).concat();
-        let sampled = numeric_csv_sampled(&header, &columns, rate).concat();
+        let table =
+            super::super::stream::NumericCsv::new(header, vec![time.clone(), values.clone()])
+                .unwrap();
+        let text = |t: &super::super::stream::NumericCsv| {
+            let mut out = Vec::new();
+            t.write_to(&mut out).unwrap();
+            String::from_utf8(out).unwrap()
+        };
+        let plain = text(&table);
+        let sampled = text(&table.sampled(rate));
         assert_eq!(plain, sampled);
         assert_eq!(plain.lines().count(), time.len() + 1);
         // The previous formatter: one zmij text per number, rows in order.

@@ -2,6 +2,7 @@
 
 use super::frf_cmd::QuantityArg;
 use super::output::{self, human, Format};
+use super::stream::{NumericCsv, Output};
 use super::{resolve_dof, CliError, FormatArgs, ModelArgs};
 use clap::Args;
 use cushionopt::design::catalog::Cushion;
@@ -253,7 +254,7 @@ struct SimulateJson<'a> {
     responses: Vec<ResponseJson<'a>>,
 }
 
-pub fn run(a: &SimulateArgs) -> Result<Vec<String>, CliError> {
+pub fn run(a: &SimulateArgs) -> Result<Output, CliError> {
     let quantity = quantity_of(a.quantity);
     let with_ground = a.output.split(',').any(|s| s.trim() == "ground");
     let dofs: Vec<&str> = a
@@ -262,10 +263,8 @@ pub fn run(a: &SimulateArgs) -> Result<Vec<String>, CliError> {
         .map(|s| s.trim())
         .filter(|s| *s != "ground")
         .collect();
-    let (scenario, r) = run_simulation(&a.model, &a.profile, &a.speed, &dofs.join(","), quantity)?;
-    for s in &r.responses {
-        output::check_finite(&s.values, "the time response")?;
-    }
+    let (scenario, mut r) =
+        run_simulation(&a.model, &a.profile, &a.speed, &dofs.join(","), quantity)?;
     let unit = quantity.unit().replace('/', "_");
     // Accelerations are judged as ISO 2631-1 judges a seat record: vertical, Wk, from rest (the
     // simulation starts at equilibrium, so no mean is removed). CSV prints no metric, only the
@@ -275,17 +274,25 @@ pub fn run(a: &SimulateArgs) -> Result<Vec<String>, CliError> {
         .responses
         .iter()
         .map(|s| {
-            (quantity == Quantity::Acceleration
-                && !(csv && cushionopt::exposure::evaluates_quietly(&s.values, r.sample_rate_hz)))
-            .then(|| {
-                cushionopt::exposure::evaluate(
-                    &s.values,
-                    r.sample_rate_hz,
-                    cushionopt::exposure::ChannelWeighting::Wk,
-                    cushionopt::exposure::Options { remove_mean: false },
-                )
-            })
-            .transpose()
+            let judged = quantity == Quantity::Acceleration
+                && !(csv && cushionopt::exposure::evaluates_quietly(&s.values, r.sample_rate_hz));
+            // Every value is checked finite before it is judged or printed. CSV leaves it to its
+            // table (`NumericCsv::new` checks every column), so a series that evaluates quietly
+            // (which bounds every value, NaN and inf failing) is read twice, not three times.
+            if judged || !csv {
+                output::check_all_finite(&s.values, "the time response")?;
+            }
+            judged
+                .then(|| {
+                    cushionopt::exposure::evaluate(
+                        &s.values,
+                        r.sample_rate_hz,
+                        cushionopt::exposure::ChannelWeighting::Wk,
+                        cushionopt::exposure::Options { remove_mean: false },
+                    )
+                })
+                .transpose()
+                .map_err(CliError::from)
         })
         .collect::<Result<_, _>>()?;
     for e in exposures.iter().flatten() {
@@ -350,26 +357,25 @@ pub fn run(a: &SimulateArgs) -> Result<Vec<String>, CliError> {
                     })
                     .collect(),
             };
-            Ok(vec![
+            Ok(Output::Text(
                 serde_json::to_string(&doc).map_err(|e| CliError::Failure(e.to_string()))? + "\n",
-            ])
+            ))
         }
         Format::Csv => {
+            // The series move into the table (no copy); it checks them all before a byte is
+            // written, so a bad value cannot leave half a file.
             let mut header = vec!["time_s".to_string()];
-            let mut columns: Vec<&[f64]> = vec![&r.time_s];
-            for g in r.ground.iter().filter(|_| with_ground) {
+            let mut columns = vec![std::mem::take(&mut r.time_s)];
+            for g in r.ground.iter_mut().filter(|_| with_ground) {
                 header.push(format!("ground_{}_m", g.link));
-                columns.push(&g.height_m);
+                columns.push(std::mem::take(&mut g.height_m));
             }
-            for s in &r.responses {
+            for s in &mut r.responses {
                 header.push(format!("{}_{}_{unit}", s.output, quantity.name()));
-                columns.push(&s.values);
+                columns.push(std::mem::take(&mut s.values));
             }
-            Ok(output::numeric_csv_sampled(
-                &header,
-                &columns,
-                r.sample_rate_hz,
-            ))
+            let table = NumericCsv::new(header, columns)?.sampled(r.sample_rate_hz);
+            Ok(Output::Csv(table))
         }
         Format::Table => {
             let mut text = format!(
@@ -449,7 +455,7 @@ pub fn run(a: &SimulateArgs) -> Result<Vec<String>, CliError> {
 ",
                 );
             }
-            Ok(vec![text])
+            Ok(Output::Text(text))
         }
     }
 }
