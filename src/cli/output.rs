@@ -163,10 +163,11 @@ impl SampleClock {
         })
     }
 
-    /// zmij's text of `t` if it is the time of sample k, written into `buf`; None otherwise.
-    pub fn format<'a>(&self, k: usize, t: f64, buf: &'a mut [u8; 40]) -> Option<&'a str> {
+    /// zmij's text of `t` (ASCII) if it is the time of sample k, written into `buf`; None
+    /// otherwise.
+    pub fn format<'a>(&self, k: usize, t: f64, buf: &'a mut [u8; 40]) -> Option<&'a [u8]> {
         if k == 0 {
-            return (t.to_bits() == 0).then_some("0.0");
+            return (t.to_bits() == 0).then_some(b"0.0");
         }
         // zmij writes fixed notation from 1e-5 up to 1e16; 15 significant digits at most.
         let units = (k as u64).checked_mul(self.units_per_sample)?;
@@ -211,7 +212,7 @@ impl SampleClock {
             }
             len += places;
         }
-        std::str::from_utf8(&buf[..len]).ok()
+        Some(&buf[..len])
     }
 }
 
@@ -226,22 +227,27 @@ pub fn check_finite<'a>(
     Ok(())
 }
 
-/// [`check_finite`] of a long series, read in blocks without an early exit inside a block so
-/// the compiler vectorises it (about 8 times as fast as the plain loop at 10^6 values).
+/// [`check_finite`] of a long series ([`all_finite`]).
 pub fn check_all_finite(values: &[f64], what: &str) -> Result<(), CliError> {
-    let mut blocks = values.chunks_exact(64);
-    let finite = blocks
-        .by_ref()
-        .all(|b| b.iter().fold(true, |ok, v| ok & v.is_finite()))
-        && blocks.remainder().iter().all(|v| v.is_finite());
-    if finite {
+    if all_finite(values) {
         Ok(())
     } else {
         Err(non_finite(what))
     }
 }
 
-fn non_finite(what: &str) -> CliError {
+/// Whether every value is finite, read in blocks without an early exit inside a block so that
+/// the compiler vectorises the test.
+pub fn all_finite(values: &[f64]) -> bool {
+    let mut blocks = values.chunks_exact(64);
+    blocks
+        .by_ref()
+        .all(|b| b.iter().fold(true, |ok, v| ok & v.is_finite()))
+        && blocks.remainder().iter().all(|v| v.is_finite())
+}
+
+/// The internal error of a non-finite value in `what`.
+pub fn non_finite(what: &str) -> CliError {
     CliError::Failure(format!(
         "internal error: a non-finite value in {what}; please report it with the command you ran"
     ))
@@ -750,7 +756,7 @@ mod tests {
             for k in 0..samples {
                 for t in [k as f64 * h, k as f64 / rate] {
                     if let Some(text) = clock.format(k, t, &mut buf) {
-                        assert_eq!(text, zmij_text(t), "rate {rate}, sample {k}");
+                        assert_eq!(text, zmij_text(t).as_bytes(), "rate {rate}, sample {k}");
                         fast += 1;
                     }
                 }

@@ -64,8 +64,13 @@ impl NumericCsv {
                 columns.iter().map(Vec::len).collect::<Vec<_>>()
             )));
         }
-        for c in &columns {
-            super::output::check_all_finite(c, "a table")?;
+        // In blocks on every thread: a million-row column is read in about a millisecond.
+        use rayon::prelude::*;
+        let finite = columns
+            .iter()
+            .all(|c| c.par_chunks(1 << 16).all(super::output::all_finite));
+        if !finite {
+            return Err(super::output::non_finite("a table"));
         }
         Ok(NumericCsv {
             header,
@@ -98,8 +103,8 @@ impl NumericCsv {
         let rows = self.rows();
         let parts = rayon::current_num_threads().max(1);
         let batch = parts * rows_per_part.max(1);
-        let mut ready: Vec<Vec<u8>> = vec![Vec::new(); parts];
-        let mut spare: Vec<Vec<u8>> = vec![Vec::new(); parts];
+        let mut ready: Vec<Part> = (0..parts).map(|_| Part::default()).collect();
+        let mut spare: Vec<Part> = (0..parts).map(|_| Part::default()).collect();
         let mut done = batch.min(rows);
         self.format_batch(0..done, &mut ready);
         loop {
@@ -110,7 +115,7 @@ impl NumericCsv {
                 for (buffer, part) in spare.iter_mut().zip(split(next.clone(), parts)) {
                     scope.spawn(move |_| self.format_rows(part, buffer));
                 }
-                ready.iter().try_for_each(|b| out.write_all(b))
+                ready.iter().try_for_each(|p| out.write_all(p.text()))
             });
             written?;
             if next.is_empty() {
@@ -122,7 +127,7 @@ impl NumericCsv {
     }
 
     /// Formats `rows` into `buffers`, one part each, in parallel.
-    fn format_batch(&self, rows: Range<usize>, buffers: &mut [Vec<u8>]) {
+    fn format_batch(&self, rows: Range<usize>, buffers: &mut [Part]) {
         let parts = buffers.len();
         rayon::in_place_scope(|scope| {
             for (buffer, part) in buffers.iter_mut().zip(split(rows, parts)) {
@@ -131,15 +136,19 @@ impl NumericCsv {
         });
     }
 
-    /// The text of `rows` in `out` (its earlier content dropped, its memory kept).
-    fn format_rows(&self, rows: Range<usize>, out: &mut Vec<u8>) {
-        out.clear();
+    /// The text of `rows` in `part` (its earlier text dropped, its memory kept).
+    fn format_rows(&self, rows: Range<usize>, part: &mut Part) {
+        part.len = 0;
         let Some((first, rest)) = self.columns.split_first() else {
             return;
         };
-        // The longest zmij text is 24 bytes ("-2.2250738585072014e-308"), one comma or newline
-        // after each: one reservation per part, none per row.
-        out.reserve(rows.len() * self.columns.len() * 25);
+        // A number's text is at most MAX_NUMBER bytes, one comma or newline after each.
+        let room = rows.len() * self.columns.len() * (MAX_NUMBER + 1);
+        if part.bytes.len() < room {
+            part.bytes.resize(room, 0);
+        }
+        let out = &mut part.bytes[..room];
+        let mut at = 0;
         let mut number = zmij::Buffer::new();
         let mut time = [0u8; 40];
         for i in rows {
@@ -148,14 +157,63 @@ impl NumericCsv {
                 Some(clock) => clock.format(i, v, &mut time),
                 None => None,
             };
-            out.extend_from_slice(text.unwrap_or_else(|| number.format(v)).as_bytes());
+            at = put(out, at, text.unwrap_or_else(|| number.format(v).as_bytes()));
             for column in rest {
-                out.push(b',');
-                out.extend_from_slice(number.format(column[i]).as_bytes());
+                out[at] = b',';
+                at = put(out, at + 1, number.format(column[i]).as_bytes());
             }
-            out.push(b'\n');
+            out[at] = b'\n';
+            at += 1;
         }
+        part.len = at;
     }
+}
+
+/// The longest text of an f64 in zmij's shortest form ("-2.2250738585072014e-308"), and of the
+/// sample clock's times (at most 15 digits and a point).
+const MAX_NUMBER: usize = 24;
+
+/// A thread's buffer of formatted rows: `bytes[..len]` is the text. The bytes beyond stay
+/// allocated (and their pages mapped) for the next batch.
+#[derive(Default)]
+struct Part {
+    bytes: Vec<u8>,
+    len: usize,
+}
+
+impl Part {
+    fn text(&self) -> &[u8] {
+        &self.bytes[..self.len]
+    }
+}
+
+/// Copies `text` (at most 32 bytes) into `out` at `at` and returns the end: two fixed-size,
+/// overlapping copies instead of a call to `memcpy` for each number (which took as long as
+/// zmij's own formatting).
+#[inline(always)]
+fn put(out: &mut [u8], at: usize, text: &[u8]) -> usize {
+    // Both ranges are N long whatever `at` and `from`, so the copy is N bytes, inlined.
+    fn copy<const N: usize>(out: &mut [u8], at: usize, text: &[u8], from: usize) {
+        out[at..at + N].copy_from_slice(&text[from..from + N]);
+    }
+    let n = text.len();
+    let end = at + n;
+    match n {
+        16..=32 => {
+            copy::<16>(out, at, text, 0);
+            copy::<16>(out, end - 16, text, n - 16);
+        }
+        8..=15 => {
+            copy::<8>(out, at, text, 0);
+            copy::<8>(out, end - 8, text, n - 8);
+        }
+        4..=7 => {
+            copy::<4>(out, at, text, 0);
+            copy::<4>(out, end - 4, text, n - 4);
+        }
+        _ => out[at..end].copy_from_slice(text),
+    }
+    end
 }
 
 /// `rows` cut into `parts` consecutive ranges of nearly equal length (some empty when there
@@ -176,14 +234,14 @@ mod tests {
     /// header by the csv crate, then each number's zmij text, the time column through the
     /// sample clock where it applies, rows in order — run sequentially here.
     fn reference(header: &[String], columns: &[Vec<f64>], clock: Option<SampleClock>) -> Vec<u8> {
-        let mut s = csv(header, &[]);
+        let mut s = csv(header, &[]).into_bytes();
         let rows = columns.first().map_or(0, |c| c.len());
         let mut buffer = zmij::Buffer::new();
         let mut time = [0u8; 40];
         for i in 0..rows {
             for (k, column) in columns.iter().enumerate() {
                 if k > 0 {
-                    s.push(',');
+                    s.push(b',');
                 }
                 let v = column[i];
                 match clock
@@ -191,13 +249,13 @@ mod tests {
                     .filter(|_| k == 0)
                     .and_then(|c| c.format(i, v, &mut time))
                 {
-                    Some(text) => s.push_str(text),
-                    None => s.push_str(buffer.format(v)),
+                    Some(text) => s.extend_from_slice(text),
+                    None => s.extend_from_slice(buffer.format(v).as_bytes()),
                 }
             }
-            s.push('\n');
+            s.push(b'\n');
         }
-        s.into_bytes()
+        s
     }
 
     /// Numbers of every kind zmij writes differently: zeros of both signs, subnormals, the
@@ -397,6 +455,20 @@ mod tests {
         assert_eq!(e.raw_os_error(), Some(28));
         // What got out is the start of the table.
         assert_eq!(full.taken[..], whole[..1_000_000]);
+    }
+
+    #[test]
+    fn put_copies_every_length_whole_and_nothing_else() {
+        let text: Vec<u8> = (b'a'..=b'z').chain(b'0'..=b'9').collect();
+        for n in 0..=32 {
+            for at in [0, 1, 7, 40] {
+                let mut out = vec![b'#'; 80];
+                assert_eq!(put(&mut out, at, &text[..n]), at + n);
+                let mut expected = vec![b'#'; 80];
+                expected[at..at + n].copy_from_slice(&text[..n]);
+                assert_eq!(out, expected, "{n} bytes at {at}");
+            }
+        }
     }
 
     #[test]
