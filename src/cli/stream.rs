@@ -7,7 +7,7 @@
 //! so streaming it cannot stop half-way on a bad value: a bad input still leaves stdout empty
 //! (exit 2), and only a failing write (a full disk, a closed pipe) can leave part of a table.
 
-use super::output::{csv, SampleClock};
+use super::output::csv;
 use super::CliError;
 use std::io::{self, Write};
 use std::ops::Range;
@@ -150,14 +150,17 @@ impl NumericCsv {
         let out = &mut part.bytes[..room];
         let mut at = 0;
         let mut number = zmij::Buffer::new();
-        let mut time = [0u8; 40];
+        let mut ticks = self.clock.map(|c| c.ticks(rows.start));
         for i in rows {
             let v = first[i];
-            let text = match &self.clock {
-                Some(clock) => clock.format(i, v, &mut time),
+            let fast = match &mut ticks {
+                Some(ticks) => ticks.write_next(v, &mut out[at..]),
                 None => None,
             };
-            at = put(out, at, text.unwrap_or_else(|| number.format(v).as_bytes()));
+            at = match fast {
+                Some(len) => at + len,
+                None => put(out, at, number.format(v).as_bytes()),
+            };
             for column in rest {
                 out[at] = b',';
                 at = put(out, at + 1, number.format(column[i]).as_bytes());
@@ -224,6 +227,233 @@ fn split(rows: Range<usize>, parts: usize) -> impl Iterator<Item = Range<usize>>
         let start = (rows.start + p * each).min(rows.end);
         start..(start + each).min(rows.end)
     })
+}
+
+/// The times of a record sampled at a rate of 2^a·5^b Hz (2000 Hz, 1 kHz, 1024 Hz…) are exact
+/// decimals, k/fs = k·u/10^d with integer u: where the stored time is the double nearest to k/fs
+/// (as `(k as f64) / fs` is, division being correctly rounded), its shortest round-trip text
+/// is that decimal (at most 15 significant digits, so no shorter or nearer decimal lies within
+/// half an ulp), which integer arithmetic writes without a float-to-text conversion. Anything
+/// else (a time off the grid, outside zmij's fixed notation) is left to zmij. A rate whose d
+/// passes 19 (2^20 Hz and more: 10^d would not fit in 64 bits) has no clock.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct SampleClock {
+    rate_hz: f64,
+    /// Decimal places d and the units u of 10^−d per sample.
+    places: u32,
+    units_per_sample: u64,
+}
+
+/// Below 10^15 units a time has at most 15 significant digits.
+const CLOCK_UNITS_LIMIT: u64 = 1_000_000_000_000_000;
+
+impl SampleClock {
+    /// The clock of a rate, when its sample times are exact decimals (else None).
+    pub fn new(rate_hz: f64) -> Option<SampleClock> {
+        if !((1.0..=1e9).contains(&rate_hz) && rate_hz.fract() == 0.0) {
+            return None;
+        }
+        let mut f = rate_hz as u64;
+        let (mut twos, mut fives) = (0u32, 0u32);
+        while f % 2 == 0 {
+            f /= 2;
+            twos += 1;
+        }
+        while f % 5 == 0 {
+            f /= 5;
+            fives += 1;
+        }
+        if f != 1 {
+            return None;
+        }
+        let places = twos.max(fives);
+        let scale = 10u64.checked_pow(places)?;
+        Some(SampleClock {
+            rate_hz,
+            places,
+            units_per_sample: scale / rate_hz as u64,
+        })
+    }
+
+    /// The times of samples `k`, k + 1, … written one after another ([`Ticks`]).
+    pub fn ticks(&self, k: usize) -> Ticks {
+        let units = (k as u64)
+            .checked_mul(self.units_per_sample)
+            .filter(|&u| u < CLOCK_UNITS_LIMIT);
+        let mut digits = [b'0'; TICK_DIGITS];
+        let mut rest = units.unwrap_or(0);
+        for d in digits.iter_mut().rev() {
+            *d = b'0' + (rest % 10) as u8;
+            rest /= 10;
+        }
+        let mut step = [0u8; TICK_DIGITS];
+        let mut step_len = 0;
+        let mut u = self.units_per_sample;
+        while u > 0 {
+            step[step_len] = (u % 10) as u8;
+            step_len += 1;
+            u /= 10;
+        }
+        Ticks {
+            clock: *self,
+            k,
+            units,
+            digits,
+            step,
+            step_len,
+        }
+    }
+
+    /// zmij's text of `t` (ASCII) if it is the time of sample k, written into `buf`; None
+    /// otherwise. The division form the formatter used before [`Ticks`], kept as their reference.
+    #[cfg(test)]
+    pub fn format<'a>(&self, k: usize, t: f64, buf: &'a mut [u8; 40]) -> Option<&'a [u8]> {
+        if k == 0 {
+            return (t.to_bits() == 0).then_some(b"0.0");
+        }
+        // zmij writes fixed notation from 1e-5 up to 1e16; 15 significant digits at most.
+        let units = (k as u64).checked_mul(self.units_per_sample)?;
+        if units >= CLOCK_UNITS_LIMIT || t < 1e-5 || (k as f64) / self.rate_hz != t {
+            return None;
+        }
+        let scale = 10u64.pow(self.places);
+        let (whole, mut frac) = (units / scale, units % scale);
+        let mut len = 0;
+        // The integer part, then '.', then the fraction without its trailing zeros ("1.0" for
+        // a whole number).
+        let mut digits = [0u8; 20];
+        let mut n = 0;
+        let mut w = whole;
+        loop {
+            digits[n] = b'0' + (w % 10) as u8;
+            n += 1;
+            w /= 10;
+            if w == 0 {
+                break;
+            }
+        }
+        while n > 0 {
+            n -= 1;
+            buf[len] = digits[n];
+            len += 1;
+        }
+        buf[len] = b'.';
+        len += 1;
+        if frac == 0 {
+            buf[len] = b'0';
+            len += 1;
+        } else {
+            let mut places = self.places as usize;
+            while frac % 10 == 0 {
+                frac /= 10;
+                places -= 1;
+            }
+            for slot in buf[len..len + places].iter_mut().rev() {
+                *slot = b'0' + (frac % 10) as u8;
+                frac /= 10;
+            }
+            len += places;
+        }
+        Some(&buf[..len])
+    }
+}
+
+/// Digits kept by [`Ticks`]: 10^15 units need 16, and d ≤ 19 places need d + 1.
+const TICK_DIGITS: usize = 20;
+
+/// The sample clock's text of consecutive samples' times, without a division: the units k·u are
+/// kept as decimal digits and u is added to them from one sample to the next (the integer part
+/// and the fraction are then read off the digits). The unit tests hold them to the division form
+/// and to zmij.
+#[derive(Debug, Clone)]
+pub struct Ticks {
+    clock: SampleClock,
+    /// The sample whose time comes next.
+    k: usize,
+    /// k·u while it is below [`CLOCK_UNITS_LIMIT`] (then `digits` spell it), else None.
+    units: Option<u64>,
+    digits: [u8; TICK_DIGITS],
+    /// u's digits, least significant first.
+    step: [u8; TICK_DIGITS],
+    step_len: usize,
+}
+
+impl Ticks {
+    /// Writes zmij's text of `t` as the time of the next sample at the start of `out` (which has
+    /// room for 24 bytes) and returns its length, or None where the clock leaves `t` to zmij
+    /// (off the grid, outside fixed notation); then moves on to the following sample.
+    #[inline]
+    pub fn write_next(&mut self, t: f64, out: &mut [u8]) -> Option<usize> {
+        let k = self.k;
+        let written = match self.units {
+            Some(units) if k == 0 => (t.to_bits() == 0 && units == 0).then(|| {
+                out[..3].copy_from_slice(b"0.0");
+                3
+            }),
+            Some(units) if t >= 1e-5 && (k as f64) / self.clock.rate_hz == t => {
+                Some(self.spell(units, out))
+            }
+            _ => None,
+        };
+        self.advance();
+        written
+    }
+
+    /// The text of `units` (which `digits` spell): the integer part without leading zeros (at
+    /// least one digit), '.', the fraction without trailing zeros (at least one digit).
+    fn spell(&self, units: u64, out: &mut [u8]) -> usize {
+        let places = self.clock.places as usize;
+        let point = TICK_DIGITS - places;
+        let width = if units == 0 {
+            1
+        } else {
+            units.ilog10() as usize + 1
+        };
+        let first = (TICK_DIGITS - width).min(point - 1);
+        let mut last = TICK_DIGITS;
+        while last > point + 1 && self.digits[last - 1] == b'0' {
+            last -= 1;
+        }
+        let mut at = put(out, 0, &self.digits[first..point]);
+        out[at] = b'.';
+        at += 1;
+        if last > point {
+            at = put(out, at, &self.digits[point..last]);
+        } else {
+            out[at] = b'0';
+            at += 1;
+        }
+        at
+    }
+
+    /// Adds u to the digits (with their carries).
+    fn advance(&mut self) {
+        self.k += 1;
+        let Some(units) = self.units else { return };
+        let next = units + self.clock.units_per_sample;
+        if next >= CLOCK_UNITS_LIMIT {
+            self.units = None;
+            return;
+        }
+        self.units = Some(next);
+        let mut carry = 0;
+        let mut i = TICK_DIGITS;
+        for &s in &self.step[..self.step_len] {
+            i -= 1;
+            let d = self.digits[i] - b'0' + s + carry;
+            carry = u8::from(d >= 10);
+            self.digits[i] = b'0' + d - 10 * carry;
+        }
+        while carry != 0 {
+            i -= 1;
+            if self.digits[i] == b'9' {
+                self.digits[i] = b'0';
+            } else {
+                self.digits[i] += 1;
+                carry = 0;
+            }
+        }
+    }
 }
 
 #[cfg(test)]
@@ -481,5 +711,154 @@ mod tests {
                 assert_eq!(flat, (10..10 + rows).collect::<Vec<_>>());
             }
         }
+    }
+
+    /// zmij's text of one number (the reference the sampled clock must reproduce).
+    fn zmij_text(v: f64) -> String {
+        zmij::Buffer::new().format(v).to_string()
+    }
+
+    #[test]
+    fn the_sample_clock_writes_zmij_text_for_every_sample_time() {
+        // The time grids `simulate` makes (k·h, h = 1/fs) at rates with exact decimal steps, two
+        // million samples at 2 kHz (1000 s) and long records at the others, each time checked.
+        for (rate, samples) in [
+            (2000.0, 2_000_001usize),
+            (1000.0, 300_000),
+            (1024.0, 300_000),
+            (640.0, 300_000),
+            (1600.0, 300_000),
+            (5000.0, 300_000),
+            (10000.0, 300_000),
+            (1.0, 100_000),
+            (2.0e6, 300_000),
+            (524288.0, 300_000),
+            (1e9, 300_000),
+        ] {
+            let clock = SampleClock::new(rate).expect("an exact decimal step");
+            let h = 1.0 / rate;
+            let mut buf = [0u8; 40];
+            let mut fast = 0;
+            for k in 0..samples {
+                for t in [k as f64 * h, k as f64 / rate] {
+                    if let Some(text) = clock.format(k, t, &mut buf) {
+                        assert_eq!(text, zmij_text(t).as_bytes(), "rate {rate}, sample {k}");
+                        fast += 1;
+                    }
+                }
+            }
+            // The exact quotients all take the fast path, where zmij writes fixed notation and
+            // the units stay below 10^15.
+            let within = (0..samples)
+                .filter(|&k| {
+                    (k as u64) * clock.units_per_sample < CLOCK_UNITS_LIMIT
+                        && (k == 0 || k as f64 / rate >= 1e-5)
+                })
+                .count();
+            assert!(within > 40, "rate {rate}");
+            assert!(fast >= within, "rate {rate}: {fast} of {within}");
+        }
+        // Rates whose step is not an exact decimal have no clock, nor rates whose step needs
+        // more than 19 places (2^20 Hz: 10^20 passes 64 bits, and the clock once wrote
+        // 0.0000000000015930584690832 for 1.0013580322265625e-05 at 2^25 Hz).
+        for rate in [
+            3000.0,
+            1500.5,
+            0.5,
+            f64::NAN,
+            7.0,
+            0.0,
+            -2000.0,
+            1048576.0,
+            33554432.0,
+            536870912.0,
+            5242880.0,
+        ] {
+            assert_eq!(SampleClock::new(rate), None, "{rate}");
+        }
+    }
+
+    #[test]
+    fn the_ticks_write_what_the_clock_formats() {
+        // From the first sample and from later ones (a part of a batch starts anywhere), over
+        // carries into new digits, up to and past the 10^15-unit limit, with times on and off
+        // the grid.
+        for rate in [
+            2000.0, 1000.0, 1024.0, 640.0, 1.0, 5000.0, 2.0e6, 524288.0, 1e9,
+        ] {
+            let clock = SampleClock::new(rate).expect("an exact decimal step");
+            let limit = (CLOCK_UNITS_LIMIT / clock.units_per_sample) as usize;
+            for start in [0usize, 1, 9, 99_999, 1_234_567, limit - 1000, limit + 5] {
+                let mut ticks = clock.ticks(start);
+                let mut buf = [0u8; 40];
+                let mut out = [0u8; 24];
+                for k in start..start + 20_000 {
+                    let on_grid = k as f64 / rate;
+                    let t = match k % 7 {
+                        3 => f64::from_bits(on_grid.to_bits() + 1),
+                        5 => -on_grid,
+                        _ => on_grid,
+                    };
+                    let expected = clock.format(k, t, &mut buf).map(<[u8]>::to_vec);
+                    let got = ticks.write_next(t, &mut out).map(|n| out[..n].to_vec());
+                    assert_eq!(got, expected, "rate {rate}, sample {k}");
+                }
+            }
+        }
+    }
+
+    #[test]
+    fn the_sampled_csv_is_the_plain_csv_byte_for_byte() {
+        // A time column on the grid, then times off it (negative, tiny, huge, -0.0, another
+        // grid's), beside value columns of every kind of number.
+        let rate = 2000.0;
+        let mut time: Vec<f64> = (0..50_000).map(|k| k as f64 / rate).collect();
+        let odd = [
+            -0.0,
+            0.0,
+            -1.5,
+            1e-300,
+            5e-6,
+            1e-5,
+            9.999e15,
+            1e16,
+            1e300,
+            0.1 + 0.2,
+            f64::MIN_POSITIVE,
+            -f64::MAX,
+            123.456,
+        ];
+        for (i, &v) in odd.iter().enumerate() {
+            time[1000 + 37 * i] = v;
+            time[3 * i] = v;
+        }
+        let values: Vec<f64> = (0..time.len())
+            .map(|k| match k % 7 {
+                0 => 0.0,
+                1 => -((k as f64) * 1.37e-9).sin(),
+                2 => (k as f64).powi(3) * 1e290,
+                3 => -1e-310 * k as f64,
+                4 => odd[k % odd.len()],
+                5 => (k as f64 * 0.001).exp(),
+                _ => -(k as f64) / 3.0,
+            })
+            .collect();
+        let header = vec!["time_s".to_string(), "v".to_string()];
+        let table = NumericCsv::new(header, vec![time.clone(), values.clone()]).unwrap();
+        let text = |t: &NumericCsv| {
+            let mut out = Vec::new();
+            t.write_to(&mut out).unwrap();
+            String::from_utf8(out).unwrap()
+        };
+        let plain = text(&table);
+        let sampled = text(&table.sampled(rate));
+        assert_eq!(plain, sampled);
+        assert_eq!(plain.lines().count(), time.len() + 1);
+        // The previous formatter: one zmij text per number, rows in order.
+        let mut previous = String::from("time_s,v\n");
+        for (t, v) in time.iter().zip(&values) {
+            previous.push_str(&format!("{},{}\n", zmij_text(*t), zmij_text(*v)));
+        }
+        assert_eq!(plain, previous);
     }
 }
