@@ -379,10 +379,13 @@ pub fn evaluates_quietly(signal_m_s2: &[f64], sample_rate_hz: f64) -> bool {
         && sample_rate_hz > 0.0
         && signal_m_s2.len() >= 2
         && signal_m_s2.len() as f64 / sample_rate_hz >= metrics::RUNNING_RMS_TAU_S
-        // NaN and ±inf fail the comparison, as they fail evaluate's checks.
-        && signal_m_s2
-            .iter()
-            .all(|v| v.abs() <= MAX_ABS_ACCELERATION_M_S2)
+        // NaN and ±inf fail the comparison, as they fail evaluate's checks. In blocks with no
+        // early exit inside one, so that the test is vectorised (a pass over 10^6 samples costs
+        // about a millisecond otherwise, before the CSV's first byte).
+        && signal_m_s2.chunks(64).all(|b| {
+            b.iter()
+                .fold(true, |ok, v| ok & (v.abs() <= MAX_ABS_ACCELERATION_M_S2))
+        })
         && Band::for_rate(sample_rate_hz).is_ok_and(|b| b.full)
 }
 
