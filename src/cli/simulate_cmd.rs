@@ -368,7 +368,10 @@ pub fn run(a: &SimulateArgs) -> Result<Output, CliError> {
             let mut columns = vec![std::mem::take(&mut r.time_s)];
             for g in r.ground.iter_mut().filter(|_| with_ground) {
                 header.push(format!("ground_{}_m", g.link));
-                columns.push(std::mem::take(&mut g.height_m));
+                // A trace shared by several links is copied for all but the last.
+                columns.push(std::sync::Arc::unwrap_or_clone(std::mem::take(
+                    &mut g.height_m,
+                )));
             }
             for s in &mut r.responses {
                 header.push(format!("{}_{}_{unit}", s.output, quantity.name()));
