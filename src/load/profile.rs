@@ -576,19 +576,20 @@ fn append_iso8608(
     let start = points.len();
     let (x0, z0) = points[start - 1];
     points.reserve(n);
-    // Slots for z_0 … z_{N−1}: z_0 goes where (x0, z0) is, and is put back once read.
-    points.resize(start - 1 + n, (0.0, 0.0));
+    // The points j = 1 … N − 1, written on all threads (their pages too); z_0 goes where
+    // (x0, z0) is, and is put back once read.
+    points.par_extend(
+        (1..n)
+            .into_par_iter()
+            .map(|j| (x0 + length_m * j as f64 / n as f64, 0.0)),
+    );
     real_inverse_dft_of_low_band_into(&spectrum, &mut points[start - 1..], |p, v| p.1 = v);
     let raw0 = points[start - 1].1;
     points[start - 1] = (x0, z0);
     points[start..]
         .par_iter_mut()
         .with_min_len(1 << 14)
-        .enumerate()
-        .for_each(|(i, p)| {
-            let j = i + 1;
-            *p = (x0 + length_m * j as f64 / n as f64, z0 + (p.1 - raw0));
-        });
+        .for_each(|p| p.1 = z0 + (p.1 - raw0));
     points.push((x0 + length_m * n as f64 / n as f64, z0 + 0.0));
 }
 

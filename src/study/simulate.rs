@@ -301,7 +301,7 @@ impl Course {
         .hint("shorten the profile, travel faster, or lower the sample rate")
         .into());
         }
-        let time_s: Vec<f64> = (0..samples).map(|k| k as f64 * h).collect();
+        let time_s: Vec<f64> = (0..samples).into_par_iter().map(|k| k as f64 * h).collect();
         let mut ground: Vec<GroundTrace> = Vec::with_capacity(geometry.len());
         for (link, position_m, radius_m) in geometry {
             // Links with the same geometry (every link without wheels) share one trace.
