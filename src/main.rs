@@ -6,6 +6,7 @@ use clap::Parser;
 use std::process::ExitCode;
 
 fn main() -> ExitCode {
+    keep_freed_memory();
     let args = match cli::Cli::try_parse_from(join_negative_values(std::env::args_os().collect())) {
         Ok(a) => a,
         Err(e) => {
@@ -42,6 +43,22 @@ fn main() -> ExitCode {
             eprintln!("error: {}", printable(&m));
             ExitCode::from(1)
         }
+    }
+}
+
+/// Asks glibc's allocator to serve large buffers from its heap and to keep what is freed, so a
+/// buffer freed by one stage (a simulation's 16 MB of profile points) is reused by the next (its
+/// 8 MB of output) instead of being returned to the kernel and faulted in again, page by page:
+/// a first touch costs 1.5–3 µs a page on the machines measured (docs/performance.md), several
+/// milliseconds per 8 MB buffer. A process that lives for one command gives nothing back by
+/// keeping its peak. Only the threshold's documented ceiling (32 MiB on 64-bit) is asked for;
+/// larger buffers are mapped as before. Other platforms' allocators are left as they are.
+fn keep_freed_memory() {
+    #[cfg(all(target_os = "linux", target_env = "gnu"))]
+    // SAFETY: mallopt only sets allocator parameters; it is called before any thread starts.
+    unsafe {
+        libc::mallopt(libc::M_MMAP_THRESHOLD, 32 << 20);
+        libc::mallopt(libc::M_TRIM_THRESHOLD, i32::MAX);
     }
 }
 
