@@ -650,19 +650,18 @@ fn real_inverse_dft_of_low_band_into<T: Send>(
             || vec![Complex64::default(); fft.get_inplace_scratch_len()],
             |scratch, c| {
                 let (b0, b1) = (2 * c, 2 * c + 1);
+                // Y_b,k = X_k w^{bk}: zero above the band, so only k < m counts; each is
+                // needed at k and at −k mod P, and worked out once.
+                let shifted = |b: usize| -> Vec<Complex64> {
+                    low.iter().enumerate().map(|(k, x)| x * w(b * k)).collect()
+                };
+                let (y0, y1) = (shifted(b0), shifted(b1));
+                let y = |y: &[Complex64], k: usize| y.get(k).copied().unwrap_or_default();
                 let mut data: Vec<Complex64> = (0..p)
                     .map(|k| {
                         let minus = (p - k) & (p - 1);
-                        // Y_b,k = X_k w^{bk}: zero above the band, so only k < m counts.
-                        let y = |b: usize, k: usize| {
-                            if k < low.len() {
-                                low[k] * w(b * k)
-                            } else {
-                                Complex64::default()
-                            }
-                        };
-                        let g0 = (y(b0, k) + y(b0, minus).conj()) * 0.5;
-                        let g1 = (y(b1, k) + y(b1, minus).conj()) * 0.5;
+                        let g0 = (y(&y0, k) + y(&y0, minus).conj()) * 0.5;
+                        let g1 = (y(&y1, k) + y(&y1, minus).conj()) * 0.5;
                         g0 + Complex64::i() * g1
                     })
                     .collect();

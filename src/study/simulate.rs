@@ -377,14 +377,7 @@ fn respond(
         .iter()
         .zip(values)
         .map(|(&dof, values)| {
-            let (i_peak, peak) = values.iter().enumerate().fold((0, 0.0), |(bi, b), (i, v)| {
-                if v.abs() > b {
-                    (i, v.abs())
-                } else {
-                    (bi, b)
-                }
-            });
-            let rms = (values.iter().map(|v| v * v).sum::<f64>() / values.len() as f64).sqrt();
+            let (i_peak, peak, rms) = summary(&values);
             OutputSeries {
                 output: model.masses()[dof].id.clone(),
                 dof,
@@ -396,6 +389,38 @@ fn respond(
         })
         .collect();
     Ok((model.id().to_string(), responses))
+}
+
+/// The index and size of the largest |value| (the first, on a tie; 0 for a record of zeros)
+/// and the r.m.s., on all threads: the peak is exact whatever the split, and the mean square is
+/// summed in fixed chunks added in order, so it is the same on any number of threads.
+fn summary(values: &[f64]) -> (usize, f64, f64) {
+    const CHUNK: usize = 1 << 14;
+    let peak = values
+        .par_chunks(CHUNK)
+        .map(|c| c.iter().fold(0.0f64, |m, v| m.max(v.abs())))
+        .reduce(|| 0.0, f64::max);
+    let i_peak = if peak > 0.0 {
+        values.iter().position(|v| v.abs() == peak).unwrap_or(0)
+    } else {
+        0
+    };
+    let squares: Vec<f64> = values
+        .par_chunks(CHUNK)
+        .map(|c| {
+            let mut acc = [0.0f64; 4];
+            let mut quads = c.chunks_exact(4);
+            for q in &mut quads {
+                for l in 0..4 {
+                    acc[l] += q[l] * q[l];
+                }
+            }
+            let tail: f64 = quads.remainder().iter().map(|v| v * v).sum();
+            (acc[0] + acc[1]) + (acc[2] + acc[3]) + tail
+        })
+        .collect();
+    let rms = (squares.iter().sum::<f64>() / values.len() as f64).sqrt();
+    (i_peak, peak, rms)
 }
 
 impl Course {
@@ -426,6 +451,29 @@ impl Course {
 #[cfg(test)]
 mod tests {
     use super::*;
+
+    #[test]
+    fn the_parallel_summary_is_the_plain_fold() {
+        for n in [1usize, 5, 16_384, 16_385, 100_003] {
+            let values: Vec<f64> = (0..n)
+                .map(|k| ((k as f64) * 0.37).sin() * (1.0 + (k % 7) as f64))
+                .collect();
+            let (mut i_ref, mut peak_ref) = (0, 0.0);
+            for (i, v) in values.iter().enumerate() {
+                if v.abs() > peak_ref {
+                    (i_ref, peak_ref) = (i, v.abs());
+                }
+            }
+            let rms_ref = (values.iter().map(|v| v * v).sum::<f64>() / n as f64).sqrt();
+            let (i_peak, peak, rms) = summary(&values);
+            assert_eq!((i_peak, peak), (i_ref, peak_ref), "n = {n}");
+            assert!(
+                (rms - rms_ref).abs() <= 1e-14 * rms_ref,
+                "n = {n}: {rms} {rms_ref}"
+            );
+        }
+        assert_eq!(summary(&[0.0, 0.0]), (0, 0.0, 0.0));
+    }
 
     #[test]
     fn default_rates_are_round_and_cover_band_and_features() {
