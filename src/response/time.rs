@@ -408,12 +408,12 @@ impl HotLoop<'_> {
     }
 
     /// Runs a task on the [`FixedLoop`] of the model's shape where there is one, else on this
-    /// general loop (each on its AVX2 build where the CPU has it).
+    /// general loop (each on its AVX2 build where the CPU has it, [`run_task`]).
     fn dispatch(&self, task: Task<'_, '_>) -> Option<ModalState> {
         macro_rules! shapes {
             ($(($r:literal, $c:literal)),*) => {
                 match (self.decay_re.len(), self.decay_r.len()) {
-                    $(($r, $c) => return FixedLoop::<$r, $c>::new(self).run(task),)*
+                    $(($r, $c) => return run_task(&FixedLoop::<$r, $c>::new(self), task),)*
                     _ => {}
                 }
             };
@@ -444,29 +444,7 @@ impl HotLoop<'_> {
             (4, 3),
             (4, 4)
         );
-        #[cfg(target_arch = "x86_64")]
-        if std::arch::is_x86_feature_detected!("avx2") {
-            // SAFETY: the CPU supports AVX2, checked on the line above.
-            return unsafe { self.general_avx2(task) };
-        }
-        self.general(task)
-    }
-
-    #[cfg(target_arch = "x86_64")]
-    #[target_feature(enable = "avx2")]
-    fn general_avx2(&self, task: Task<'_, '_>) -> Option<ModalState> {
-        self.general(task)
-    }
-
-    #[inline(always)]
-    fn general(&self, task: Task<'_, '_>) -> Option<ModalState> {
-        match task {
-            Task::Forced { k0, len, s, out } => Some(self.forced(k0, len, s, out)),
-            Task::Free { len, s, out } => {
-                self.free(len, s, out);
-                None
-            }
-        }
+        run_task(self, task)
     }
 
     /// A long record is integrated as two halves at once, the second from rest, and then the
@@ -689,33 +667,65 @@ impl<'h, 'a, const R: usize, const C: usize> FixedLoop<'h, 'a, R, C> {
             self.decay(&mut re, &mut pr, &mut pi);
         }
     }
+}
 
-    /// Either loop on the AVX2 build where the CPU has it: AVX2 without FMA changes the width of
-    /// the vectors, not the operations or their order (Rust never fuses a multiply and an add on
-    /// its own), so both builds give the same bits.
-    fn run(&self, task: Task<'_, '_>) -> Option<ModalState> {
-        #[cfg(target_arch = "x86_64")]
-        if std::arch::is_x86_feature_detected!("avx2") {
-            // SAFETY: the CPU supports AVX2, checked on the line above.
-            return unsafe { self.run_avx2(task) };
-        }
-        self.run_task(task)
-    }
-
-    #[cfg(target_arch = "x86_64")]
-    #[target_feature(enable = "avx2")]
-    fn run_avx2(&self, task: Task<'_, '_>) -> Option<ModalState> {
-        self.run_task(task)
+impl Loop for HotLoop<'_> {
+    #[inline(always)]
+    fn forced(&self, k0: usize, len: usize, s: ModalState, out: &mut [&mut [f64]]) -> ModalState {
+        HotLoop::forced(self, k0, len, s, out)
     }
 
     #[inline(always)]
-    fn run_task(&self, task: Task<'_, '_>) -> Option<ModalState> {
-        match task {
-            Task::Forced { k0, len, s, out } => Some(self.forced(k0, len, s, out)),
-            Task::Free { len, s, out } => {
-                self.free(len, s, out);
-                None
-            }
+    fn free(&self, len: usize, s: ModalState, out: &mut [&mut [f64]]) {
+        HotLoop::free(self, len, s, out)
+    }
+}
+
+impl<const R: usize, const C: usize> Loop for FixedLoop<'_, '_, R, C> {
+    #[inline(always)]
+    fn forced(&self, k0: usize, len: usize, s: ModalState, out: &mut [&mut [f64]]) -> ModalState {
+        FixedLoop::forced(self, k0, len, s, out)
+    }
+
+    #[inline(always)]
+    fn free(&self, len: usize, s: ModalState, out: &mut [&mut [f64]]) {
+        FixedLoop::free(self, len, s, out)
+    }
+}
+
+/// The two stretches of work of a hot loop ([`HotLoop`] or a [`FixedLoop`]).
+trait Loop {
+    /// The outputs of a stretch from a modal state, and the state at its end.
+    fn forced(&self, k0: usize, len: usize, s: ModalState, out: &mut [&mut [f64]]) -> ModalState;
+    /// The free response from a modal state, added to the outputs.
+    fn free(&self, len: usize, s: ModalState, out: &mut [&mut [f64]]);
+}
+
+/// Runs a task on a loop, on the AVX2 build of the loop where the CPU has it: AVX2 without FMA
+/// changes the width of the vectors, not the operations or their order (Rust never fuses a
+/// multiply and an add on its own), so both builds give the same bits.
+fn run_task<L: Loop>(hot: &L, task: Task<'_, '_>) -> Option<ModalState> {
+    #[cfg(target_arch = "x86_64")]
+    if std::arch::is_x86_feature_detected!("avx2") {
+        // SAFETY: the CPU supports AVX2, checked on the line above.
+        return unsafe { run_task_avx2(hot, task) };
+    }
+    run_task_here(hot, task)
+}
+
+#[cfg(target_arch = "x86_64")]
+#[target_feature(enable = "avx2")]
+fn run_task_avx2<L: Loop>(hot: &L, task: Task<'_, '_>) -> Option<ModalState> {
+    run_task_here(hot, task)
+}
+
+#[inline(always)]
+fn run_task_here<L: Loop>(hot: &L, task: Task<'_, '_>) -> Option<ModalState> {
+    match task {
+        Task::Forced { k0, len, s, out } => Some(hot.forced(k0, len, s, out)),
+        Task::Free { len, s, out } => {
+            hot.free(len, s, out);
+            None
         }
     }
 }
