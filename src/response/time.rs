@@ -150,15 +150,16 @@ pub struct TimeIntegrator {
 /// Width of the hot loop's lane groups: its tables are padded with inert modes (decay 0, no
 /// input, no output) to a multiple of it, and each step works on whole groups, which the
 /// compiler turns into vector instructions (two SSE2 registers, or one AVX2 register where the
-/// CPU has it, [`HotLoop::run`]).
+/// CPU has it, [`run_task`]).
 const LANES: usize = 4;
 type Lane = [f64; LANES];
 
 /// Modal coordinates smaller than this are set to zero every [`FLUSH_EVERY`] samples. A mode
 /// left to decay freely (after a bump, from an initial state on level ground, or the free
 /// response added to a split record) would otherwise pass through the subnormal numbers, where
-/// each operation costs a hundred times more; what it would still contribute to an output is
-/// below 1e-240 of any quantity in SI units, far under the rounding of the output itself.
+/// each operation costs a hundred times more. What a flushed mode would still add to an output
+/// is 1e-250 times the output's coefficient (λ^p φ, p ≤ 2: far below 1e10 for any chair and
+/// body), hundreds of orders of magnitude under any motion worth reporting.
 const FLUSH_BELOW: f64 = 1e-250;
 const FLUSH_EVERY: usize = 256;
 
