@@ -11,7 +11,8 @@
 //! shortest round-trip form, and prints one line of JSON with the in-process times (best of
 //! `--repeats`) of `envelope` and of the brute-force `envelope_reference` on the same input.
 //!
-//! Run with `cargo run --release --example wheel_envelope -- DIR [--length 20] [--repeats 3]`.
+//! Run with `cargo run --release --example wheel_envelope -- [DIR] [--length 20] [--repeats 3]`
+//! (DIR defaults to `cushionopt-wheel-envelope` in the system's temporary folder).
 
 use cushionopt::load::profile::{Profile, Realisation, Segment};
 use cushionopt::load::road::RoadClass;
@@ -25,11 +26,12 @@ const RADII_M: [f64; 2] = [0.1016, 0.305];
 const WHEELBASE_M: f64 = 0.42;
 
 fn main() -> Result<(), Box<dyn std::error::Error>> {
-    let mut args = std::env::args().skip(1);
-    let dir = std::path::PathBuf::from(
-        args.next()
-            .ok_or("usage: wheel_envelope DIR [--length M] [--repeats N]")?,
-    );
+    let mut args = std::env::args().skip(1).peekable();
+    // Without a DIR (as CI runs every example), the files go to the system's temporary folder.
+    let dir = match args.next_if(|a| !a.starts_with("--")) {
+        Some(d) => std::path::PathBuf::from(d),
+        None => std::env::temp_dir().join("cushionopt-wheel-envelope"),
+    };
     let (mut length_m, mut repeats) = (20.0, 3usize);
     while let Some(flag) = args.next() {
         let value = args.next().ok_or("a flag needs a value")?;
