@@ -507,14 +507,12 @@ pub fn iso8608_realisation(
     seed: u64,
     stream: u64,
 ) -> Vec<f64> {
-    let (spectrum, n) = iso8608_spectrum(
-        class,
-        length_m,
+    let realisation = Realisation {
+        seed,
         band_cycles_per_m,
         max_spacing_m,
-        seed,
-        stream,
-    );
+    };
+    let (spectrum, n) = iso8608_spectrum(class, length_m, &realisation, stream);
     let mut z = real_inverse_dft_of_low_band(&spectrum, n);
     let z0 = z[0];
     for v in &mut z {
@@ -529,12 +527,11 @@ pub fn iso8608_realisation(
 fn iso8608_spectrum(
     class: RoadClass,
     length_m: f64,
-    band_cycles_per_m: (f64, f64),
-    max_spacing_m: f64,
-    seed: u64,
+    realisation: &Realisation,
     stream: u64,
 ) -> (Vec<Complex64>, usize) {
-    let (n_lo, n_hi) = band_cycles_per_m;
+    let (n_lo, n_hi) = realisation.band_cycles_per_m;
+    let (max_spacing_m, seed) = (realisation.max_spacing_m, realisation.seed);
     let dn = 1.0 / length_m;
     let i_hi = (n_hi * length_m).floor().max(0.0) as usize;
     let i_lo = ((n_lo * length_m).ceil().max(1.0)) as usize;
@@ -565,14 +562,7 @@ fn append_iso8608(
     stream: u64,
 ) {
     use rayon::prelude::*;
-    let (spectrum, n) = iso8608_spectrum(
-        class,
-        length_m,
-        realisation.band_cycles_per_m,
-        realisation.max_spacing_m,
-        realisation.seed,
-        stream,
-    );
+    let (spectrum, n) = iso8608_spectrum(class, length_m, realisation, stream);
     let start = points.len();
     let (x0, z0) = points[start - 1];
     points.reserve(n);

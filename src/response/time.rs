@@ -181,6 +181,28 @@ impl ModalState {
         }
     }
 
+    /// Adds `table · u` (a table of the real poles and of the pairs' real and imaginary parts),
+    /// lane by lane.
+    #[inline(always)]
+    fn add_scaled(&mut self, (re, r, i): (&[Lane], &[Lane], &[Lane]), u: f64) {
+        for (e, a) in self.re.iter_mut().zip(re) {
+            for l in 0..LANES {
+                e[l] += a[l] * u;
+            }
+        }
+        for ((pr, pi), (ar, ai)) in self
+            .pr
+            .iter_mut()
+            .zip(self.pi.iter_mut())
+            .zip(r.iter().zip(i))
+        {
+            for l in 0..LANES {
+                pr[l] += ar[l] * u;
+                pi[l] += ai[l] * u;
+            }
+        }
+    }
+
     /// Sets the coordinates below [`FLUSH_BELOW`] to zero.
     #[inline(always)]
     fn flush(&mut self) {
@@ -290,22 +312,10 @@ impl HotLoop<'_> {
     fn step(&self, s: &mut ModalState, k: usize) {
         self.decay(s);
         for (g, signal) in self.signals.iter().enumerate() {
-            let u = signal[k];
-            for (e, a) in s.re.iter_mut().zip(&self.input_re[g]) {
-                for l in 0..LANES {
-                    e[l] += a[l] * u;
-                }
-            }
-            for ((pr, pi), (ar, ai)) in
-                s.pr.iter_mut()
-                    .zip(s.pi.iter_mut())
-                    .zip(self.input_r[g].iter().zip(&self.input_i[g]))
-            {
-                for l in 0..LANES {
-                    pr[l] += ar[l] * u;
-                    pi[l] += ai[l] * u;
-                }
-            }
+            s.add_scaled(
+                (&self.input_re[g], &self.input_r[g], &self.input_i[g]),
+                signal[k],
+            );
         }
     }
 
@@ -313,22 +323,10 @@ impl HotLoop<'_> {
     /// (sign +1).
     fn shifted(&self, mut s: ModalState, k: usize, sign: f64) -> ModalState {
         for (g, signal) in self.signals.iter().enumerate() {
-            let u = sign * signal[k];
-            for (e, b) in s.re.iter_mut().zip(&self.next_re[g]) {
-                for l in 0..LANES {
-                    e[l] += b[l] * u;
-                }
-            }
-            for ((pr, pi), (br, bi)) in
-                s.pr.iter_mut()
-                    .zip(s.pi.iter_mut())
-                    .zip(self.next_r[g].iter().zip(&self.next_i[g]))
-            {
-                for l in 0..LANES {
-                    pr[l] += br[l] * u;
-                    pi[l] += bi[l] * u;
-                }
-            }
+            s.add_scaled(
+                (&self.next_re[g], &self.next_r[g], &self.next_i[g]),
+                sign * signal[k],
+            );
         }
         s
     }
