@@ -47,7 +47,7 @@
 //! exponential, or an output on a ground link) the reference is used.
 //!
 //! **Sample rate.** The largest of `simulate`'s default rates over the segments (each at its speed
-//! and with its shortest feature; [`crate::response::time::sample_rate_rules`]), and at least the
+//! and with its shortest feature; [`crate::load::course::sample_rate_rules`]), and at least the
 //! weighting filters' internal rate ([`MIN_INTERNAL_RATE_HZ`]), so the sections run at the route's
 //! own rate without interpolation. For the 0.5–80 Hz band that is 2000 Hz, as in `simulate`.
 
@@ -55,11 +55,10 @@ use crate::error::{Error, InputError, Location, Result};
 use crate::exposure::filter::{Biquad, ChannelWeighting, WeightingFilter, MIN_INTERNAL_RATE_HZ};
 use crate::exposure::metrics::{metrics, LaneAccumulator, Metrics, MetricsAccumulator};
 use crate::exposure::BAND_EDGE_FRACTION;
-use crate::load::profile::{Profile, Realisation};
+use crate::load::course::{Course, WheelLayout};
 use crate::load::route::Route;
 use crate::model::system::System;
-use crate::model::{wheel, Model};
-use crate::response::time::sample_rate_rules;
+use crate::model::Model;
 use crate::response::time::{GroundMotion, InitialState, ModalRecurrences, TimeIntegrator};
 use crate::response::Quantity;
 use crate::work::MAX_SAMPLES;
@@ -202,32 +201,17 @@ impl RouteSweep {
         dofs: &[usize],
         compression: bool,
     ) -> Result<Self> {
-        let f_hi = band_hz.1;
-        let rate = route
-            .segments
-            .iter()
-            .map(|s| sample_rate_rules(f_hi, s.speed_m_s, s.segment.shortest_feature_m()).0)
-            .fold(MIN_INTERNAL_RATE_HZ, f64::max);
+        let course = Course::of_route(route);
+        let rate = route_rate_hz(&course, band_hz.1);
         let system = System::assemble(model);
-        let lead = model.lead_position_m();
-        let geometry: Vec<(f64, f64)> = system
-            .ground_inputs
-            .iter()
-            .map(|g| {
-                let w = model.wheel_of_link(g.link);
-                (
-                    w.map_or(0.0, |w| w.position_m),
-                    w.map_or(0.0, |w| w.radius_m),
-                )
-            })
-            .collect();
+        let layout = WheelLayout::of(model, &system);
         let key = GroundKey {
             route: route.clone(),
             band_hz,
-            lead_m: lead,
-            geometry: geometry.clone(),
+            lead_m: layout.lead_m,
+            geometry: layout.geometry(),
         };
-        let ground = cached_ground(key, || realise(route, band_hz, rate, lead, &geometry))?;
+        let ground = cached_ground(key, || realise(route, &course, band_hz, rate, &layout))?;
         let filter = WeightingFilter::design(ChannelWeighting::Wk, rate, BAND_EDGE_FRACTION * rate);
         debug_assert!(filter.interpolator.is_none());
         let parallel = ParallelWeighting::of(&filter.sections);
@@ -783,42 +767,16 @@ fn cached_ground(
 /// documentation's first step).
 fn realise(
     route: &Route,
+    course: &Course,
     band_hz: (f64, f64),
     rate: f64,
-    lead: f64,
-    geometry: &[(f64, f64)],
+    layout: &WheelLayout,
 ) -> Result<Ground> {
-    let (f_lo, f_hi) = band_hz;
     let h = 1.0 / rate;
-    let path = Profile::build_with(
-        &route
-            .segments
-            .iter()
-            .map(|s| s.segment.clone())
-            .collect::<Vec<_>>(),
-        |i| {
-            let v = route.segments[i].speed_m_s;
-            Realisation {
-                seed: route.seed,
-                band_cycles_per_m: (f_lo / v, f_hi / v),
-                max_spacing_m: v * h,
-            }
-        },
-    )
-    .map_err(|e| locate_in_route(e, route))?;
-    let wheelbase = geometry.iter().map(|(p, _)| lead - p).fold(0.0, f64::max);
-    // The leading wheel's position at time t: segment by segment at each one's speed, then on
-    // at the last speed until the last wheel has left the profile.
-    let mut starts = Vec::with_capacity(route.segments.len()); // (t, x, v)
-    let (mut t, mut x) = (0.0, 0.0);
-    for s in &route.segments {
-        starts.push((t, x, s.speed_m_s));
-        let l = s.segment.length_m();
-        t += l / s.speed_m_s;
-        x += l;
-    }
-    let last_speed = route.segments.last().map_or(1.0, |s| s.speed_m_s);
-    let duration = t + wheelbase / last_speed;
+    let path = course
+        .realise(band_hz, h)
+        .map_err(|e| locate_in_route(e, route))?;
+    let duration = course.duration_s(layout.wheelbase_m());
     let samples = (duration * rate).floor() as usize + 1;
     if samples > MAX_SAMPLES {
         return Err(InputError::new(format!(
@@ -830,34 +788,8 @@ fn realise(
         .hint("shorten the route, or split it into shorter trips made more often (trips_per_day)")
         .into());
     }
-    let lead_x: Vec<f64> = {
-        let mut j = 0;
-        (0..samples)
-            .map(|k| {
-                let tk = k as f64 * h;
-                while j + 1 < starts.len() && starts[j + 1].0 <= tk {
-                    j += 1;
-                }
-                let (t0, x0, v) = starts[j];
-                x0 + v * (tk - t0)
-            })
-            .collect()
-    };
-    let mut signals: Vec<Vec<f64>> = Vec::new();
-    let mut keys: Vec<(f64, f64)> = Vec::new();
-    let mut group_of = Vec::new();
-    for &(position, radius) in geometry {
-        match keys.iter().position(|&k| k == (position, radius)) {
-            Some(g) => group_of.push(g),
-            None => {
-                let behind = lead - position;
-                let xs: Vec<f64> = lead_x.iter().map(|x| x - behind).collect();
-                signals.push(wheel::envelope(&path.points, radius, &xs));
-                keys.push((position, radius));
-                group_of.push(signals.len() - 1);
-            }
-        }
-    }
+    let laid = course.lay(&path, layout, samples, h);
+    let signals = laid.traces;
     let filter = WeightingFilter::design(ChannelWeighting::Wk, rate, BAND_EDGE_FRACTION * rate);
     let weighted = signals
         .iter()
@@ -866,7 +798,7 @@ fn realise(
     Ok(Ground {
         samples,
         signals,
-        group_of,
+        group_of: laid.trace_of,
         weighted,
         kept: std::sync::Mutex::new(Vec::new()),
     })
@@ -888,6 +820,15 @@ fn locate_in_route(e: Error, route: &Route) -> Error {
     }
 }
 
+/// The sample rate of a route's evaluation, Hz: what its fastest, shortest feature asks
+/// ([`Course::sample_rate_rules`]), at least the weighting filters' internal rate.
+fn route_rate_hz(course: &Course, band_top_hz: f64) -> f64 {
+    course
+        .sample_rate_rules(band_top_hz)
+        .0
+        .max(MIN_INTERNAL_RATE_HZ)
+}
+
 /// A route's time samples as the route objectives evaluate it (the rate every segment's speed and
 /// shortest feature ask, at least the weighting filters' internal rate; the trip until the last
 /// wheel has left the ground), estimated before anything is built: (samples, rate Hz, duration s,
@@ -897,39 +838,15 @@ pub fn route_samples(
     route: &crate::load::route::Route,
     band_top_hz: f64,
 ) -> (f64, f64, f64, usize) {
-    let rate = route
-        .segments
-        .iter()
-        .map(|s| sample_rate_rules(band_top_hz, s.speed_m_s, s.segment.shortest_feature_m()).0)
-        .fold(crate::exposure::filter::MIN_INTERNAL_RATE_HZ, f64::max);
-    let system = crate::model::system::System::assemble(model);
-    let lead = model.lead_position_m();
-    let mut geometry: Vec<(f64, f64)> = system
-        .ground_inputs
-        .iter()
-        .map(|g| {
-            let w = model.wheel_of_link(g.link);
-            (
-                w.map_or(0.0, |w| w.position_m),
-                w.map_or(0.0, |w| w.radius_m),
-            )
-        })
-        .collect();
-    let wheelbase = geometry.iter().map(|(p, _)| lead - p).fold(0.0, f64::max);
-    geometry.sort_by(|a, b| a.0.total_cmp(&b.0).then(a.1.total_cmp(&b.1)));
-    geometry.dedup();
-    let travel: f64 = route
-        .segments
-        .iter()
-        .map(|s| s.segment.length_m() / s.speed_m_s)
-        .sum();
-    let last_speed = route.segments.last().map_or(1.0, |s| s.speed_m_s);
-    let duration = travel + wheelbase / last_speed;
+    let course = Course::of_route(route);
+    let rate = route_rate_hz(&course, band_top_hz);
+    let layout = WheelLayout::of(model, &System::assemble(model));
+    let duration = course.duration_s(layout.wheelbase_m());
     (
         (duration * rate).floor() + 1.0,
         rate,
         duration,
-        geometry.len(),
+        layout.distinct_traces(),
     )
 }
 

@@ -114,6 +114,52 @@ pub struct GroundMotion<'a> {
     pub before_m: Option<Vec<f64>>,
 }
 
+impl GroundMotion<'_> {
+    /// The samples under each input, after checking that there is one series per ground input
+    /// of the system (`inputs`), all of one length and not empty, and that `initial` is a state
+    /// of its `dofs` DOFs: the integrators' one check of what they are given.
+    pub(crate) fn checked_samples(
+        &self,
+        inputs: usize,
+        initial: &InitialState,
+        dofs: usize,
+    ) -> Result<usize> {
+        if self.samples.len() != inputs {
+            return Err(Error::Numerical(format!(
+                "{} ground inputs given for {} ground links",
+                self.samples.len(),
+                inputs
+            )));
+        }
+        let samples = self.samples.first().map_or(0, |s| s.len());
+        if samples == 0 || self.samples.iter().any(|s| s.len() != samples) {
+            return Err(Error::Numerical(
+                "the ground inputs are empty or of unequal length".into(),
+            ));
+        }
+        if initial.displacement_m.len() != dofs || initial.velocity_m_s.len() != dofs {
+            return Err(Error::Numerical(
+                "the initial state has the wrong size".into(),
+            ));
+        }
+        Ok(samples)
+    }
+
+    /// The ground's velocity under input `g` at sample `k` of step `step_s`, m/s: the mean of
+    /// the slopes on either side (the one side at the ends, 0 for a single sample). The velocity
+    /// of a first-order hold jumps at a sample; its mean is what the damper of a ground link
+    /// sees there in every output of the time domain.
+    pub fn velocity_m_s(&self, g: usize, k: usize, step_s: f64) -> f64 {
+        let u = self.samples[g];
+        match (k > 0, k + 1 < u.len()) {
+            (true, true) => 0.5 * ((u[k] - u[k - 1]) / step_s + (u[k + 1] - u[k]) / step_s),
+            (true, false) => (u[k] - u[k - 1]) / step_s,
+            (false, true) => (u[k + 1] - u[k]) / step_s,
+            (false, false) => 0.0,
+        }
+    }
+}
+
 #[derive(Debug, Clone)]
 struct Modal {
     /// e^{λh} of each propagated mode (one of each conjugate pair, and every real pole).
@@ -978,44 +1024,9 @@ impl TimeIntegrator {
     ) -> Result<Vec<Vec<f64>>> {
         let n = self.system.dofs();
         let inputs = self.inputs();
-        if ground.samples.len() != inputs {
-            return Err(Error::Numerical(format!(
-                "{} ground inputs given for {} ground links",
-                ground.samples.len(),
-                inputs
-            )));
-        }
-        let samples = ground.samples.first().map_or(0, |s| s.len());
-        if samples == 0 || ground.samples.iter().any(|s| s.len() != samples) {
-            return Err(Error::Numerical(
-                "the ground inputs are empty or of unequal length".into(),
-            ));
-        }
-        if initial.displacement_m.len() != n || initial.velocity_m_s.len() != n {
-            return Err(Error::Numerical(
-                "the initial state has the wrong size".into(),
-            ));
-        }
+        let samples = ground.checked_samples(inputs, initial, n)?;
         let h = self.step_s;
-        // Ground velocity at each sample: the mean of the slopes on either side.
-        let slope = |g: usize, k: usize| -> f64 {
-            let u = &ground.samples[g];
-            let left = if k > 0 {
-                Some((u[k] - u[k - 1]) / h)
-            } else {
-                None
-            };
-            let right = if k + 1 < samples {
-                Some((u[k + 1] - u[k]) / h)
-            } else {
-                None
-            };
-            match (left, right) {
-                (Some(a), Some(b)) => 0.5 * (a + b),
-                (Some(a), None) | (None, Some(a)) => a,
-                (None, None) => 0.0,
-            }
-        };
+        let slope = |g: usize, k: usize| ground.velocity_m_s(g, k, h);
         // M⁻¹ f(t_k) for the acceleration of masses on ground links.
         let ground_acceleration = |o: usize, k: usize| -> f64 {
             let mut f = 0.0;
@@ -1363,42 +1374,6 @@ fn dense_map(system: &System, h: f64) -> Result<Dense> {
         gamma_u: e.view((0, 2 * n), (2 * n, m)).into_owned(),
         gamma_d: e.view((0, 2 * n + m), (2 * n, m)).into_owned(),
     })
-}
-
-// ---- Sampling rules (used by `simulate` and by the route objectives) ----
-
-/// Default sample rate ≥ this many times the top of the band.
-pub const BAND_FACTOR_DEFAULT: f64 = 20.0;
-/// Refused below this many times the top of the band.
-pub const BAND_FACTOR_MIN: f64 = 8.0;
-/// Default samples across the shortest feature.
-pub const FEATURE_SAMPLES_DEFAULT: f64 = 10.0;
-/// Refused below this many samples across the shortest feature.
-pub const FEATURE_SAMPLES_MIN: f64 = 4.0;
-
-/// The smallest of 1, 2, 5 × 10^k not below `x`.
-fn nice_ceiling(x: f64) -> f64 {
-    let decade = 10f64.powf(x.log10().floor());
-    [1.0, 2.0, 5.0, 10.0]
-        .iter()
-        .map(|m| m * decade)
-        .find(|&r| r >= x * (1.0 - 1e-12))
-        .unwrap_or(10.0 * decade)
-}
-
-/// The default sample rate and the lowest one accepted (Hz) for a band top, a speed and the
-/// profile's shortest feature.
-pub fn sample_rate_rules(
-    band_top_hz: f64,
-    speed_m_s: f64,
-    shortest_feature_m: Option<f64>,
-) -> (f64, f64) {
-    let crossing = shortest_feature_m.map(|l| speed_m_s / l);
-    let default = (BAND_FACTOR_DEFAULT * band_top_hz)
-        .max(crossing.map_or(0.0, |c| FEATURE_SAMPLES_DEFAULT * c));
-    let minimum =
-        (BAND_FACTOR_MIN * band_top_hz).max(crossing.map_or(0.0, |c| FEATURE_SAMPLES_MIN * c));
-    (nice_ceiling(default), minimum)
 }
 
 #[cfg(test)]

@@ -361,34 +361,9 @@ impl UnilateralIntegrator {
         let m = self.system.ground_inputs.len();
         let nc = self.contacts.len();
         let size = augmented_size(&self.system);
-        if ground.samples.len() != m {
-            return Err(Error::Numerical(format!(
-                "{} ground inputs given for {} ground links",
-                ground.samples.len(),
-                m
-            )));
-        }
-        let samples = ground.samples.first().map_or(0, |s| s.len());
-        if samples == 0 || ground.samples.iter().any(|s| s.len() != samples) {
-            return Err(Error::Numerical(
-                "the ground inputs are empty or of unequal length".into(),
-            ));
-        }
-        if initial.displacement_m.len() != n || initial.velocity_m_s.len() != n {
-            return Err(Error::Numerical(
-                "the initial state has the wrong size".into(),
-            ));
-        }
+        let samples = ground.checked_samples(m, initial, n)?;
         let h = self.step_s;
-        let slope = |g: usize, k: usize| -> f64 {
-            let u = &ground.samples[g];
-            match (k > 0, k + 1 < samples) {
-                (true, true) => 0.5 * ((u[k] - u[k - 1]) / h + (u[k + 1] - u[k]) / h),
-                (true, false) => (u[k] - u[k - 1]) / h,
-                (false, true) => (u[k + 1] - u[k]) / h,
-                (false, false) => 0.0,
-            }
-        };
+        let slope = |g: usize, k: usize| ground.velocity_m_s(g, k, h);
         let mut w = DVector::<f64>::zeros(size);
         for i in 0..n {
             w[i] = initial.displacement_m[i];

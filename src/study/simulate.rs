@@ -24,9 +24,9 @@
 
 use crate::design::catalog::Cushion;
 use crate::error::{InputError, Location, Result};
-use crate::load::profile::{Profile, Realisation, Segment};
+use crate::load::course::{Course, WheelLayout};
+use crate::load::profile::Segment;
 use crate::model::system::System;
-use crate::model::wheel;
 use crate::model::Model;
 use crate::response::time::{GroundMotion, InitialState, TimeIntegrator};
 use crate::response::unilateral::{self, UnilateralIntegrator, UnilateralRun};
@@ -36,7 +36,7 @@ use std::sync::Arc;
 
 // The sampling rules belong to the time response and the sample limit to the work model (the
 // route objectives use them too); re-exported here, where front ends have always found them.
-pub use crate::response::time::{
+pub use crate::load::course::{
     sample_rate_rules, BAND_FACTOR_DEFAULT, BAND_FACTOR_MIN, FEATURE_SAMPLES_DEFAULT,
     FEATURE_SAMPLES_MIN,
 };
@@ -356,7 +356,7 @@ pub fn simulate(
     options: &SimulateOptions,
 ) -> Result<TimeResponse> {
     check_initial(model, options)?;
-    let course = Course::lay(model, profile, speed_m_s, options)?;
+    let course = LaidCourse::lay(model, profile, speed_m_s, options)?;
     let outputs = respond(model, cushion, &course, options)?;
     Ok(course.into_response(outputs, cushion, profile, options))
 }
@@ -373,7 +373,7 @@ pub fn simulate_cushions(
     options: &SimulateOptions,
 ) -> Result<Vec<TimeResponse>> {
     check_initial(model, options)?;
-    let course = Course::lay(model, profile, speed_m_s, options)?;
+    let course = LaidCourse::lay(model, profile, speed_m_s, options)?;
     let outputs: Vec<Responded> = cushions
         .par_iter()
         .map(|c| respond(model, c, &course, options))
@@ -406,14 +406,10 @@ fn check_initial(model: &Model, options: &SimulateOptions) -> Result<()> {
     Ok(())
 }
 
-/// Samples per task of a point contact's trace: each task works out its abscissae and heights
-/// in memory it reuses, not in record-long buffers.
-const ENVELOPE_CHUNK: usize = 1 << 15;
-
 /// What every cushion on one course shares: the sampling, the laid profile and the ground each
 /// link meets (the wheels' geometry is the model's, not the cushion's).
 #[derive(Clone)]
-struct Course {
+struct LaidCourse {
     speed_m_s: f64,
     sample_rate_hz: f64,
     profile_length_m: f64,
@@ -421,13 +417,13 @@ struct Course {
     ground: Vec<GroundTrace>,
 }
 
-impl Course {
+impl LaidCourse {
     fn lay(
         model: &Model,
         profile: &[Segment],
         speed_m_s: f64,
         options: &SimulateOptions,
-    ) -> Result<Course> {
+    ) -> Result<LaidCourse> {
         let speed = check_speed(speed_m_s)?;
         let (f_lo, f_hi) = options.band_hz;
         if !(f_lo.is_finite() && f_hi.is_finite() && f_lo > 0.0 && f_hi > f_lo) {
@@ -438,11 +434,9 @@ impl Course {
                     .into(),
             );
         }
-        let shortest = profile
-            .iter()
-            .filter_map(|s| s.shortest_feature_m())
-            .min_by(|a, b| a.total_cmp(b));
-        let (default_rate, minimum_rate) = sample_rate_rules(f_hi, speed, shortest);
+        let course = Course::at_speed(profile, speed, options.seed);
+        let shortest = course.shortest_feature_m();
+        let (default_rate, minimum_rate) = course.sample_rate_rules(f_hi);
         let sample_rate_hz = match options.sample_rate_hz {
             None => default_rate,
             Some(fs) => {
@@ -490,32 +484,11 @@ impl Course {
         let h = 1.0 / sample_rate_hz;
 
         let system = System::assemble(model);
-        let lead = model.lead_position_m();
-        let geometry: Vec<(String, f64, f64)> = system
-            .ground_inputs
-            .iter()
-            .map(|g| {
-                let w = model.wheel_of_link(g.link);
-                (
-                    model.links()[g.link].id.clone(),
-                    w.map_or(0.0, |w| w.position_m),
-                    w.map_or(0.0, |w| w.radius_m),
-                )
-            })
-            .collect();
-        let wheelbase = geometry
-            .iter()
-            .map(|(_, p, _)| lead - p)
-            .fold(0.0, f64::max);
-
-        let realisation = Realisation {
-            seed: options.seed,
-            band_cycles_per_m: (f_lo / speed, f_hi / speed),
-            max_spacing_m: speed * h,
-        };
+        let layout = WheelLayout::of(model, &system);
+        let wheelbase = layout.wheelbase_m();
         // The samples, counted from the segments' lengths before the profile is laid: the time
         // axis, each distinct ground trace and each output are held at once.
-        let length_m: f64 = profile.iter().map(Segment::length_m).sum();
+        let length_m = course.length_m();
         if length_m + wheelbase <= 0.0 {
             return Err(InputError::new(format!(
                 "the profile `{}` has zero length and the chair no wheelbase, so nothing is travelled and no time passes",
@@ -525,17 +498,14 @@ impl Course {
             .hint("add ground to travel after it, for example the segments step:-50mm then flat:2m")
             .into());
         }
-        let duration = (length_m + wheelbase) / speed;
-        let mut traces: Vec<(f64, f64)> = geometry.iter().map(|(_, p, r)| (*p, *r)).collect();
-        traces.sort_by(|a, b| a.0.total_cmp(&b.0).then(a.1.total_cmp(&b.1)));
-        traces.dedup();
+        let duration = course.duration_s(wheelbase);
         // With unilateral contacts every DOF's displacement, velocity and acceleration and every
         // contact's indentation and force are held at once.
         let held_by_contacts = match options.contact {
             Contact::Linear => 0,
             Contact::Unilateral => 3 * system.dofs() + 2 * (system.ground_inputs.len() + 1),
         };
-        let series = 1 + traces.len() + options.outputs.len() + held_by_contacts;
+        let series = 1 + layout.distinct_traces() + options.outputs.len() + held_by_contacts;
         let samples = crate::work::check_time_run(
             duration,
             sample_rate_hz,
@@ -571,51 +541,37 @@ impl Course {
                 "a shorter path, a lower sample rate, or the linear contacts",
             )?;
         }
-        let path = Profile::build(profile, &realisation)?;
+        let path = course.realise(options.band_hz, h)?;
         let time_s: Vec<f64> = (0..samples).into_par_iter().map(|k| k as f64 * h).collect();
-        let mut ground: Vec<GroundTrace> = Vec::with_capacity(geometry.len());
-        for (link, position_m, radius_m) in geometry {
-            // Links with the same geometry (every link without wheels) share one trace.
-            let height_m = match ground
-                .iter()
-                .find(|g| g.position_m == position_m && g.radius_m == radius_m)
-            {
-                Some(same) => Arc::clone(&same.height_m),
-                None => {
-                    // Where the link is on the path at each sample.
-                    let behind = lead - position_m;
-                    let at =
-                        |t: &[f64]| -> Vec<f64> { t.iter().map(|t| speed * t - behind).collect() };
-                    Arc::new(if radius_m == 0.0 {
-                        // A point contact, a chunk at a time (no record-long abscissae).
-                        let mut height = vec![0.0; samples];
-                        height
-                            .par_chunks_mut(ENVELOPE_CHUNK)
-                            .zip(time_s.par_chunks(ENVELOPE_CHUNK))
-                            .for_each(|(out, t)| {
-                                out.copy_from_slice(&wheel::envelope(&path.points, 0.0, &at(t)));
-                            });
-                        height
-                    } else {
-                        wheel::envelope(&path.points, radius_m, &at(&time_s))
-                    })
-                }
-            };
-            ground.push(GroundTrace {
-                link,
-                position_m,
-                radius_m,
-                height_m,
-            });
-        }
-
-        Ok(Course {
+        let laid = course.lay(&path, &layout, samples, h);
+        let traces: Vec<Arc<Vec<f64>>> = laid.traces.into_iter().map(Arc::new).collect();
+        let ground = layout
+            .places
+            .iter()
+            .zip(&laid.trace_of)
+            .map(|(p, &g)| GroundTrace {
+                link: model.links()[p.link].id.clone(),
+                position_m: p.position_m,
+                radius_m: p.radius_m,
+                height_m: Arc::clone(&traces[g]),
+            })
+            .collect();
+        Ok(LaidCourse {
             speed_m_s: speed,
             sample_rate_hz,
             profile_length_m: path.length_m(),
             time_s,
             ground,
         })
+    }
+
+    /// The laid ground as the integrators take it (the traces lent, not copied: 8 MB per link
+    /// at 10⁶ samples).
+    fn motion(&self) -> GroundMotion<'_> {
+        GroundMotion {
+            samples: self.ground.iter().map(|g| g.height_m.as_slice()).collect(),
+            before_m: None,
+        }
     }
 }
 
@@ -626,7 +582,7 @@ type Responded = (String, Vec<OutputSeries>, Option<Contacts>);
 fn respond(
     model: &Model,
     cushion: &Cushion,
-    course: &Course,
+    course: &LaidCourse,
     options: &SimulateOptions,
 ) -> Result<Responded> {
     let model = model.with_cushion(cushion.stiffness_n_per_m, cushion.damping_n_s_per_m)?;
@@ -639,15 +595,7 @@ fn respond(
         return respond_unilateral(&model, &system, &initial, course, cushion, options);
     }
     let integrator = TimeIntegrator::new(&system, 1.0 / course.sample_rate_hz)?;
-    // The traces are lent to the integrator (no copy of 8 MB per link at 10⁶ samples).
-    let motion = GroundMotion {
-        samples: course
-            .ground
-            .iter()
-            .map(|g| g.height_m.as_slice())
-            .collect(),
-        before_m: None,
-    };
+    let motion = course.motion();
     let (values, contacts) = rayon::join(
         || integrator.run(&initial, &motion, &options.outputs, options.quantity),
         || {
@@ -677,7 +625,7 @@ fn series_of(
     model: &Model,
     outputs: &[usize],
     values: Vec<Vec<f64>>,
-    course: &Course,
+    course: &LaidCourse,
 ) -> Vec<OutputSeries> {
     outputs
         .iter()
@@ -702,20 +650,13 @@ fn respond_unilateral(
     model: &Model,
     system: &System,
     initial: &InitialState,
-    course: &Course,
+    course: &LaidCourse,
     cushion: &Cushion,
     options: &SimulateOptions,
 ) -> Result<Responded> {
     let link_ids = model.links().iter().map(|l| l.id.clone()).collect();
     let mut integrator = UnilateralIntegrator::new(system, 1.0 / course.sample_rate_hz, link_ids)?;
-    let motion = GroundMotion {
-        samples: course
-            .ground
-            .iter()
-            .map(|g| g.height_m.as_slice())
-            .collect(),
-        before_m: None,
-    };
+    let motion = course.motion();
     let run = integrator.run(initial, &motion)?;
     let values: Vec<Vec<f64>> = options
         .outputs
@@ -739,7 +680,7 @@ fn unilateral_contacts(
     model: &Model,
     system: &System,
     mut run: UnilateralRun,
-    course: &Course,
+    course: &LaidCourse,
     cushion: &Cushion,
 ) -> Result<Contacts> {
     let h = 1.0 / course.sample_rate_hz;
@@ -806,7 +747,7 @@ fn contacts(
     integrator: &TimeIntegrator,
     initial: &InitialState,
     motion: &GroundMotion<'_>,
-    course: &Course,
+    course: &LaidCourse,
     cushion: &Cushion,
 ) -> Result<Contacts> {
     let statics = system.static_deflection().ok_or_else(|| {
@@ -835,15 +776,6 @@ fn contacts(
     let series_m = compression.series_m;
     let thickness_m = cushion.thickness_m();
     let bottomed = thickness_m.map_or_else(Vec::new, |t| spells(&series_m, t, h, true));
-    // Ground velocity at a sample: the mean of the slopes either side (as the integrator).
-    let slope = |u: &[f64], k: usize| -> f64 {
-        match (k > 0, k + 1 < u.len()) {
-            (true, true) => 0.5 * (u[k + 1] - u[k - 1]) / h,
-            (true, false) => (u[k] - u[k - 1]) / h,
-            (false, true) => (u[k + 1] - u[k]) / h,
-            (false, false) => 0.0,
-        }
-    };
     let mut tyres = Vec::new();
     for (g, input) in system.ground_inputs.iter().enumerate() {
         if input.link == system.cushion.link {
@@ -856,7 +788,7 @@ fn contacts(
             .map(|k| {
                 static_force_n
                     + input.stiffness_n_per_m * (u[k] - y[k])
-                    + input.damping_n_s_per_m * (slope(u, k) - v[k])
+                    + input.damping_n_s_per_m * (motion.velocity_m_s(g, k, h) - v[k])
             })
             .collect();
         let (i_min, min_force_n) = force_n.iter().enumerate().fold(
@@ -928,7 +860,7 @@ fn summary(values: &[f64]) -> (usize, f64, f64) {
     (i_peak, peak, rms)
 }
 
-impl Course {
+impl LaidCourse {
     /// The result for one cushion, the course's series moved into it.
     fn into_response(
         self,
