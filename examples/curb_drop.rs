@@ -25,7 +25,7 @@ fn main() -> Result<(), Error> {
     ];
     let run = |quantity| {
         let options = SimulateOptions::new(vec![head], quantity);
-        simulate(&scenario.model, &scenario.cushion, &curb, 1.0, &options)
+        simulate(&scenario, &curb, 1.0, &options)
     };
     let (moved, shaken) = (run(Quantity::Displacement)?, run(Quantity::Acceleration)?);
     let (x, a) = (&moved.responses[0], &shaken.responses[0]);

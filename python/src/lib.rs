@@ -803,24 +803,19 @@ fn frf(r: &Request) -> cushionopt::error::Result<Answer> {
         frequency_hz: grid,
         amplitude_m,
         method,
+        speed_m_s: r.arg::<Option<f64>>("speed_m_s")?,
     };
-    let system = study::frf::system_at_speed(model, r.arg::<Option<f64>>("speed_m_s")?)?;
-    let study = study::frf::frequency_response(&system, &request)?;
-    let peaks: Vec<study::frf::SeriesPeak> = study
-        .series
-        .iter()
-        .map(|s| study::frf::series_peak(&system, &request, &study, s))
-        .collect::<cushionopt::error::Result<_>>()?;
-    let ids = model.dof_ids();
+    let study = study::frf::frequency_response(&scenario, &request)?;
     let mut answer = Answer::json(Value::Null);
     let frequency = answer.array(study.frequency_hz.clone());
     let mut series = Vec::new();
-    for (s, p) in study.series.into_iter().zip(&peaks) {
+    for s in study.series {
+        let p = s.peak;
         let magnitude = answer.array(s.magnitude);
         let phase = answer.array(s.phase_deg);
         let amplitude = s.amplitude.map(|a| answer.array(a));
         series.push(json!({
-            "output": ids[s.output], "relative_to": s.relative_to.map(|x| ids[x]),
+            "output": s.output_id, "relative_to": s.relative_to_id,
             "magnitude": magnitude, "phase_deg": phase, "amplitude": amplitude,
             "peak": {"frequency_hz": p.frequency_hz, "magnitude": p.magnitude},
             "grid_peak": {"frequency_hz": p.grid.0, "magnitude": p.grid.1},
@@ -852,13 +847,7 @@ fn simulate(r: &Request) -> cushionopt::error::Result<Answer> {
     let mut options = study::simulate::SimulateOptions::new(outputs, quantity);
     options.seed = r.arg::<Option<u64>>("seed")?.unwrap_or(options.seed);
     options.sample_rate_hz = r.arg("sample_rate_hz")?;
-    // The cushion as it stands in the model after the changes (cushion.damping=… included).
-    let cushion = cushionopt::design::catalog::Cushion {
-        stiffness_n_per_m: model.cushion().stiffness_n_per_m,
-        damping_n_s_per_m: model.cushion().damping_n_s_per_m,
-        ..scenario.cushion.clone()
-    };
-    let t = study::simulate::simulate(model, &cushion, &segments, speed, &options)?;
+    let t = study::simulate::simulate(&scenario, &segments, speed, &options)?;
     let mut answer = Answer::json(Value::Null);
     let time = answer.array(t.time_s);
     let mut ground = Vec::new();

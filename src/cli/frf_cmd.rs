@@ -1,11 +1,10 @@
 //! `cushionopt frf` and `cushionopt compare`.
 
-use super::output::{self, human, Cell, Column, Format, Table};
+use super::output::{human, Cell, Column, Format, Table};
 use super::stream::{NumericCsv, Output};
 use super::{resolve_dof, CliError, FormatArgs, ModelArgs, QuantityArg};
 use clap::{Args, ValueEnum};
 use cushionopt::error::{Input, InputError, Location};
-use cushionopt::model::system::System;
 use cushionopt::model::Model;
 use cushionopt::response::frf::{self, Method, Spacing};
 use cushionopt::response::Quantity;
@@ -95,21 +94,6 @@ pub struct FrfArgs {
     pub format: FormatArgs,
 }
 
-/// The system at the `--speed` asked for: with wheels, the ground links' wheelbase delays.
-fn system_at_speed(model: &Model, speed: Option<&str>) -> Result<System, CliError> {
-    let speed_m_s = speed
-        .map(super::objective_args::parse_speed_with_unit)
-        .transpose()?;
-    let system = study_frf::system_at_speed(model, speed_m_s)?;
-    if speed_m_s.is_some() && model.wheels().is_empty() {
-        eprintln!(
-            "note: model {} has no wheels, so every ground link sees the same input at any speed",
-            model.id()
-        );
-    }
-    Ok(system)
-}
-
 #[derive(Serialize)]
 struct Peak {
     frequency_hz: f64,
@@ -166,15 +150,6 @@ fn magnitude_si(suffix: &str) -> &'static str {
     }
 }
 
-/// One computed response, ready to print.
-struct Series {
-    output: String,
-    relative_to: Option<String>,
-    magnitude: Vec<f64>,
-    phase_deg: Vec<f64>,
-    amplitude: Option<Vec<f64>>,
-}
-
 /// The CSV form is a [`NumericCsv`], formatted as it is written.
 pub fn run(a: &FrfArgs) -> Result<Output, CliError> {
     let scenario = a.model.scenario()?;
@@ -214,41 +189,30 @@ pub fn run(a: &FrfArgs) -> Result<Output, CliError> {
             MethodArg::Modal => Method::Modal,
             MethodArg::Direct => Method::Direct,
         },
+        speed_m_s: a
+            .speed
+            .as_deref()
+            .map(super::objective_args::parse_speed_with_unit)
+            .transpose()?,
     };
-    let system = system_at_speed(model, a.speed.as_deref())?;
-    let study = study_frf::frequency_response(&system, &request)?;
+    let study = study_frf::frequency_response(&scenario, &request)?;
+    if request.speed_m_s.is_some() && model.wheels().is_empty() {
+        eprintln!(
+            "note: model {} has no wheels, so every ground link sees the same input at any speed",
+            model.id()
+        );
+    }
     if let Some(reason) = &study.fallback_reason {
         eprintln!("note: computed by the direct solve: {reason}");
     }
-    let peaks: Vec<study_frf::SeriesPeak> = study
-        .series
-        .iter()
-        .map(|s| study_frf::series_peak(&system, &request, &study, s))
-        .collect::<Result<_, _>>()?;
-    output::check_finite(
-        peaks.iter().flat_map(|p| [&p.frequency_hz, &p.magnitude]),
-        "the peaks",
-    )?;
     let frequency_hz = study.frequency_hz.clone();
-    let ids = model.dof_ids();
-    let series: Vec<Series> = study
-        .series
-        .into_iter()
-        .map(|s| Series {
-            output: ids[s.output].to_string(),
-            relative_to: s.relative_to.map(|r| ids[r].to_string()),
-            magnitude: s.magnitude,
-            phase_deg: s.phase_deg,
-            amplitude: s.amplitude,
-        })
-        .collect();
     let loaded = &scenario;
     // Ratios (ground input, or one DOF over another) carry no unit; receptances are per newton.
     let magnitude_unit = FrfStudy::magnitude_unit(&request);
     let amp_unit = quantity.unit().replace('/', "_");
-    let column = |s: &Series| match &s.relative_to {
-        Some(r) => format!("{}_over_{r}", s.output),
-        None => s.output.clone(),
+    let column = |s: &study_frf::FrfSeries| match &s.relative_to_id {
+        Some(r) => format!("{}_over_{r}", s.output_id),
+        None => s.output_id.clone(),
     };
 
     let peak_words = |p: &study_frf::SeriesPeak| {
@@ -303,22 +267,22 @@ pub fn run(a: &FrfArgs) -> Result<Output, CliError> {
                 input: a.input.clone(),
                 quantity: quantity.name(),
                 method: study.method.name(),
-                responses: series
+                responses: study
+                    .series
                     .into_iter()
-                    .zip(&peaks)
-                    .map(|(s, p)| ResponseJson {
+                    .map(|s| ResponseJson {
                         peak: Peak {
-                            frequency_hz: p.frequency_hz,
-                            magnitude: p.magnitude,
+                            frequency_hz: s.peak.frequency_hz,
+                            magnitude: s.peak.magnitude,
                             method: "refined",
                         },
                         grid_peak: a.grid_peak.then_some(Peak {
-                            frequency_hz: p.grid.0,
-                            magnitude: p.grid.1,
+                            frequency_hz: s.peak.grid.0,
+                            magnitude: s.peak.grid.1,
                             method: "grid",
                         }),
-                        output: s.output,
-                        relative_to: s.relative_to,
+                        output: s.output_id,
+                        relative_to: s.relative_to_id,
                         magnitude: s.magnitude,
                         phase_deg: s.phase_deg,
                         amplitude: s.amplitude,
@@ -331,6 +295,7 @@ pub fn run(a: &FrfArgs) -> Result<Output, CliError> {
             ))
         }
         fmt => {
+            let series = study.series;
             let mut header = vec!["frequency_hz".to_string()];
             for s in &series {
                 let c = column(s);
@@ -393,8 +358,12 @@ pub fn run(a: &FrfArgs) -> Result<Output, CliError> {
                 quantity.name()
             );
             text.push_str(&super::rank_cmd::changes_line(&a.model.set));
-            for (s, p) in series.iter().zip(&peaks) {
-                text.push_str(&format!("# peak of {}: {}\n", column(s), peak_words(p)));
+            for s in &series {
+                text.push_str(&format!(
+                    "# peak of {}: {}\n",
+                    column(s),
+                    peak_words(&s.peak)
+                ));
             }
             Ok(Output::Text(text + &table.render(a.format.wide)))
         }

@@ -4,7 +4,6 @@ use super::output::{self, human, Format};
 use super::stream::{NumericCsv, Output};
 use super::{CliError, FormatArgs, ModelArgs, QuantityArg};
 use clap::{Args, ValueEnum};
-use cushionopt::design::catalog::Cushion;
 use cushionopt::error::Input;
 use cushionopt::error::{InputError, Location};
 use cushionopt::load::profile::{parse_segment, Segment};
@@ -216,13 +215,7 @@ fn run_simulation_with(
     if let Some(path) = &profile.initial {
         options.initial = Some(read_initial(model, path)?);
     }
-    // The cushion as it stands in the model after --set (cushion.damping=… included).
-    let cushion = Cushion {
-        stiffness_n_per_m: model.cushion().stiffness_n_per_m,
-        damping_n_s_per_m: model.cushion().damping_n_s_per_m,
-        ..loaded.cushion.clone()
-    };
-    let response = simulate(model, &cushion, &segments, speed, &options)?;
+    let response = simulate(&loaded, &segments, speed, &options)?;
     Ok((loaded, response))
 }
 

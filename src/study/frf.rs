@@ -28,6 +28,9 @@ pub struct FrfRequest {
     /// The method asked for (the modal path may fall back to the direct one; see
     /// [`FrfStudy::method`]).
     pub method: Method,
+    /// The travel speed, m/s: with wheels, each ground link's input is delayed by its
+    /// wheelbase at this speed ([`system_at_speed`]); None: every ground link sees one input.
+    pub speed_m_s: Option<f64>,
 }
 
 /// One output's response.
@@ -35,14 +38,20 @@ pub struct FrfRequest {
 pub struct FrfSeries {
     /// The output DOF.
     pub output: usize,
+    /// Its id in the model.
+    pub output_id: String,
     /// The DOF it is divided by, if any.
     pub relative_to: Option<usize>,
+    /// Its id in the model.
+    pub relative_to_id: Option<String>,
     /// |H|: dimensionless for ground input and ratios, per newton for a force.
     pub magnitude: Vec<f64>,
     /// Phase, degrees, unwrapped from the lowest frequency, lag negative.
     pub phase_deg: Vec<f64>,
     /// Response amplitude in SI for the request's ground amplitude (ground input, no ratio).
     pub amplitude: Option<Vec<f64>>,
+    /// The refined peak of the magnitude.
+    pub peak: SeriesPeak,
 }
 
 /// The computed responses.
@@ -110,29 +119,29 @@ pub fn parse_drive(model: &crate::model::Model, text: &str) -> Result<Excitation
     }
 }
 
-/// The refined peak of `series` (one of `study`'s, computed for `request` on `system`): the
-/// largest sample refined by parabolic steps on exact values of the same magnitude — the
-/// output's motion in the quantity asked for, divided by the reference DOF's when there is one.
-pub fn series_peak(
+/// The refined peak of the magnitude `m` of `output` (on the request's frequencies, computed for
+/// `request` on `system`): the largest sample refined by parabolic steps on exact values of the
+/// same magnitude — the output's motion in the quantity asked for, divided by the reference
+/// DOF's when there is one.
+fn series_peak(
     system: &System,
     request: &FrfRequest,
-    study: &FrfStudy,
-    series: &FrfSeries,
+    output: usize,
+    m: &[f64],
 ) -> Result<SeriesPeak> {
-    let f = &study.frequency_hz;
-    let m = &series.magnitude;
+    let f = &request.frequency_hz;
     let i = frf::peak_index(m).unwrap_or(0);
     let grid = (f[i], m[i]);
     let failure = std::cell::RefCell::new(None);
     let (peak_hz, peak) = frf::refined_peak(f, m, |hz| {
         match frf::direct_response(system, request.drive, hz) {
             Ok(y) => {
-                let value = match series.relative_to {
-                    Some(r) => y[series.output] / y[r],
+                let value = match request.relative_to {
+                    Some(r) => y[output] / y[r],
                     None => match request.drive {
                         // Output motion per unit ground motion of the same quantity.
-                        Excitation::Ground => y[series.output],
-                        _ => y[series.output] * request.quantity.factor(2.0 * PI * hz),
+                        Excitation::Ground => y[output],
+                        _ => y[output] * request.quantity.factor(2.0 * PI * hz),
                     },
                 };
                 value.norm()
@@ -145,6 +154,9 @@ pub fn series_peak(
     });
     match failure.into_inner() {
         Some(e) => Err(e),
+        None if !(peak_hz.is_finite() && peak.is_finite()) => Err(Error::Numerical(
+            "the refined peak of the frequency response is not finite".into(),
+        )),
         None => Ok(SeriesPeak {
             frequency_hz: peak_hz,
             magnitude: peak,
@@ -153,8 +165,12 @@ pub fn series_peak(
     }
 }
 
-/// Computes the responses asked for.
-pub fn frequency_response(system: &System, request: &FrfRequest) -> Result<FrfStudy> {
+/// The responses asked for, of the scenario's model with its cushion and changes, each with its
+/// refined peak.
+pub fn frequency_response(scenario: &Scenario, request: &FrfRequest) -> Result<FrfStudy> {
+    let model = &scenario.model;
+    let system = &system_at_speed(model, request.speed_m_s)?;
+    let ids = model.dof_ids();
     let mut wanted = request.outputs.clone();
     if let Some(r) = request.relative_to {
         wanted.push(r);
@@ -208,26 +224,24 @@ pub fn frequency_response(system: &System, request: &FrfRequest) -> Result<FrfSt
                         })
                         .collect()
                 });
-            FrfSeries {
+            let phase_deg = frf::unwrap_phase_deg(&h);
+            if magnitude.iter().chain(&phase_deg).any(|v| !v.is_finite()) {
+                return Err(Error::Numerical(
+                    "the frequency response is not finite at some frequency".into(),
+                ));
+            }
+            Ok(FrfSeries {
                 output: o,
+                output_id: ids[o].to_string(),
                 relative_to: request.relative_to,
-                phase_deg: frf::unwrap_phase_deg(&h),
+                relative_to_id: request.relative_to.map(|r| ids[r].to_string()),
+                phase_deg,
+                peak: series_peak(system, request, o, &magnitude)?,
                 magnitude,
                 amplitude,
-            }
+            })
         })
-        .collect::<Vec<_>>();
-    for s in &series {
-        if s.magnitude
-            .iter()
-            .chain(&s.phase_deg)
-            .any(|v| !v.is_finite())
-        {
-            return Err(Error::Numerical(
-                "the frequency response is not finite at some frequency".into(),
-            ));
-        }
-    }
+        .collect::<Result<Vec<_>>>()?;
     Ok(FrfStudy {
         frequency_hz: request.frequency_hz.clone(),
         series,

@@ -131,6 +131,18 @@ impl Scenario {
         })
     }
 
+    /// The chosen cushion as it stands in the model: its id, name and catalogue columns with the
+    /// stiffness and damping after the changes (`cushion.damping=…` included), which is what a
+    /// single cushion's response (`simulate`) integrates.
+    pub fn modelled_cushion(&self) -> Cushion {
+        let link = self.model.cushion();
+        Cushion {
+            stiffness_n_per_m: link.stiffness_n_per_m,
+            damping_n_s_per_m: link.damping_n_s_per_m,
+            ..self.cushion.clone()
+        }
+    }
+
     /// The model with another cushion of this stiffness and damping, changes applied.
     pub fn model_with_cushion(
         &self,

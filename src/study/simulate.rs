@@ -22,6 +22,7 @@
 //! the 0.5–80 Hz band unless a short feature at speed asks for more. A refusal names the rate
 //! that would do.
 
+use super::Scenario;
 use crate::design::catalog::Cushion;
 use crate::error::{InputError, Location, Result};
 use crate::load::course::{Course, WheelLayout};
@@ -347,31 +348,35 @@ pub fn check_speed(speed_m_s: f64) -> Result<f64> {
     Ok(crate::load::road::check_speed_m_s(speed_m_s)?)
 }
 
-/// The response of `model` with `cushion` travelling over `profile` at `speed_m_s`.
+/// The response of the scenario's model with its cushion as it stands in the model
+/// ([`Scenario::modelled_cushion`]: after the changes) travelling over `profile` at `speed_m_s`.
 pub fn simulate(
-    model: &Model,
-    cushion: &Cushion,
+    scenario: &Scenario,
     profile: &[Segment],
     speed_m_s: f64,
     options: &SimulateOptions,
 ) -> Result<TimeResponse> {
+    let model = &scenario.model;
+    let cushion = &scenario.modelled_cushion();
     check_initial(model, options)?;
     let course = LaidCourse::lay(model, profile, speed_m_s, options)?;
     let outputs = respond(model, cushion, &course, options)?;
     Ok(course.into_response(outputs, cushion, profile, options))
 }
 
-/// The responses of `model` with each of `cushions` over the same `profile` at `speed_m_s`: the
-/// profile is laid and met by the wheels once, and the cushions are integrated in parallel
-/// (rayon). Each response is bit for bit the one [`simulate`] gives for that cushion alone (the
-/// same code runs for each); the first cushion at fault stops the batch with its error.
+/// The responses of the scenario's model with each of `cushions` (in place of its own) over the
+/// same `profile` at `speed_m_s`: the profile is laid and met by the wheels once, and the
+/// cushions are integrated in parallel (rayon). Each response is bit for bit the one
+/// [`simulate`] gives for that cushion alone (the same code runs for each); the first cushion at
+/// fault stops the batch with its error.
 pub fn simulate_cushions(
-    model: &Model,
+    scenario: &Scenario,
     cushions: &[Cushion],
     profile: &[Segment],
     speed_m_s: f64,
     options: &SimulateOptions,
 ) -> Result<Vec<TimeResponse>> {
+    let model = &scenario.model;
     check_initial(model, options)?;
     let course = LaidCourse::lay(model, profile, speed_m_s, options)?;
     let outputs: Vec<Responded> = cushions

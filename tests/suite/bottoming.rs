@@ -6,6 +6,8 @@
 
 use crate::common;
 
+use common::simulate_with;
+
 use cushionopt::design::catalog::{Catalog, Cushion};
 use cushionopt::design::constraint::ConstraintSpec;
 use cushionopt::load::profile::Segment;
@@ -15,7 +17,7 @@ use cushionopt::model::Model;
 use cushionopt::response::Quantity;
 use cushionopt::study::optimize::{optimize, SearchSpec};
 use cushionopt::study::rank::rank_constrained;
-use cushionopt::study::simulate::{simulate, SimulateOptions};
+use cushionopt::study::simulate::SimulateOptions;
 use cushionopt::study::ObjectiveQuestion;
 use cushionopt::STANDARD_GRAVITY_M_S2 as G;
 
@@ -127,7 +129,7 @@ fn the_margin_is_the_thickness_minus_simulates_peak_compression() {
     let got = margins(&model, &cat, &q, "bottoming-margin>=200mm");
     let (profile, options) = curb_simulation();
     for cushion in &cat.cushions {
-        let r = simulate(&model, cushion, &profile, 1.0, &options).unwrap();
+        let r = simulate_with(&model, cushion, &profile, 1.0, &options).unwrap();
         let c = r.contacts.unwrap().cushion;
         let expected = cushion.thickness_m().unwrap() - c.peak_m;
         let (_, margin, _) = got.iter().find(|g| g.0 == cushion.id).unwrap();
@@ -233,7 +235,7 @@ fn the_optimum_keeps_its_margin_and_the_limits_are_refused_otherwise() {
         extra: vec![],
     };
     let (profile, options) = curb_simulation();
-    let c = simulate(&model, &cushion, &profile, 1.0, &options)
+    let c = simulate_with(&model, &cushion, &profile, 1.0, &options)
         .unwrap()
         .contacts
         .unwrap()

@@ -1,8 +1,33 @@
 //! Helpers shared by the command-line tests: run the built binary and capture what it printed.
 #![allow(dead_code)] // each test file uses the helpers it needs
 
+use cushionopt::design::catalog::{Catalog, Cushion};
+use cushionopt::load::profile::Segment;
+use cushionopt::model::Model;
+use cushionopt::study::simulate::{simulate_cushions, SimulateOptions, TimeResponse};
+use cushionopt::study::Scenario;
 use std::path::PathBuf;
 use std::process::Command;
+
+/// The time-domain study of `model` with `cushion` in place of its own: `simulate_cushions` on a
+/// scenario of the model (no changes), for that one cushion.
+pub fn simulate_with(
+    model: &Model,
+    cushion: &Cushion,
+    profile: &[Segment],
+    speed_m_s: f64,
+    options: &SimulateOptions,
+) -> cushionopt::error::Result<TimeResponse> {
+    let scenario = Scenario::new(model.clone(), Catalog::built_in(), None, &[])?;
+    let mut one = simulate_cushions(
+        &scenario,
+        std::slice::from_ref(cushion),
+        profile,
+        speed_m_s,
+        options,
+    )?;
+    Ok(one.remove(0))
+}
 
 /// Runs `cushionopt ARGS` and returns (exit code, stdout, stderr).
 pub fn run(args: &[&str]) -> (i32, String, String) {

@@ -7,6 +7,8 @@
 
 use crate::common;
 
+use common::simulate_with;
+
 use cushionopt::design::catalog::Cushion;
 use cushionopt::load::profile::Segment;
 use cushionopt::model::system::System;
@@ -14,7 +16,7 @@ use cushionopt::model::{End, Model};
 use cushionopt::response::time::{GroundMotion, InitialState, Propagation, TimeIntegrator};
 use cushionopt::response::unilateral::{UnilateralIntegrator, SWITCH_LEVELS};
 use cushionopt::response::Quantity;
-use cushionopt::study::simulate::{simulate, Contact, SimulateOptions, TimeResponse};
+use cushionopt::study::simulate::{Contact, SimulateOptions, TimeResponse};
 use cushionopt::STANDARD_GRAVITY_M_S2 as G;
 use nalgebra::{DMatrix, DVector};
 
@@ -43,7 +45,7 @@ fn curb_run(model: &Model, contact: Contact, quantity: Quantity) -> TimeResponse
     let mut options = SimulateOptions::new(all, quantity);
     options.contacts = true;
     options.contact = contact;
-    simulate(model, &cushion_of(model), &curb_drop(), 1.0, &options).unwrap()
+    simulate_with(model, &cushion_of(model), &curb_drop(), 1.0, &options).unwrap()
 }
 
 fn link_ids(model: &Model) -> Vec<String> {

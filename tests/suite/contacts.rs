@@ -4,11 +4,13 @@
 
 use crate::common;
 
+use common::simulate_with;
+
 use cushionopt::design::catalog::{Catalog, Cushion};
 use cushionopt::load::profile::Segment;
 use cushionopt::model::Model;
 use cushionopt::response::Quantity;
-use cushionopt::study::simulate::{simulate, SimulateOptions};
+use cushionopt::study::simulate::SimulateOptions;
 use cushionopt::STANDARD_GRAVITY_M_S2 as G;
 
 fn cushion_of(model: &Model, thickness_mm: Option<f64>) -> Cushion {
@@ -38,7 +40,7 @@ fn static_shares_and_sag_are_the_weights() {
     let mut options = SimulateOptions::new(vec![], Quantity::Acceleration);
     options.contacts = true;
     let flat = [Segment::Flat { length_m: 1.0 }];
-    let r = simulate(&model, &cushion_of(&model, None), &flat, 1.0, &options).unwrap();
+    let r = simulate_with(&model, &cushion_of(&model, None), &flat, 1.0, &options).unwrap();
     let c = r.contacts.unwrap();
     let total: f64 = model.masses().iter().map(|m| m.mass_kg).sum::<f64>() * G;
     let shares: f64 = c.tyres.iter().map(|t| t.static_force_n).sum();
@@ -63,7 +65,7 @@ fn contact_forces_balance_the_chair_and_occupant_momentum() {
     let all: Vec<usize> = (0..model.masses().len()).collect();
     let mut options = SimulateOptions::new(all, Quantity::Acceleration);
     options.contacts = true;
-    let r = simulate(
+    let r = simulate_with(
         &model,
         &cushion_of(&model, None),
         &curb_drop(),
@@ -106,7 +108,7 @@ fn bottoming_out_is_seen_against_the_thickness() {
     let model = Model::built_in("weerapong2021-wheels").unwrap();
     let mut options = SimulateOptions::new(vec![], Quantity::Acceleration);
     options.contacts = true;
-    let r = simulate(
+    let r = simulate_with(
         &model,
         &cushion_of(&model, None),
         &curb_drop(),
@@ -118,7 +120,7 @@ fn bottoming_out_is_seen_against_the_thickness() {
     assert!(free.peak_m > free.static_sag_m && free.bottomed.is_empty());
     // A thickness just under the peak: bottomed around the peak; just over: not.
     let t_mm = (free.peak_m - 0.5e-3) * 1e3;
-    let r = simulate(
+    let r = simulate_with(
         &model,
         &cushion_of(&model, Some(t_mm)),
         &curb_drop(),
@@ -132,7 +134,7 @@ fn bottoming_out_is_seen_against_the_thickness() {
         .bottomed
         .iter()
         .any(|&(start, duration)| start <= c.peak_time_s && c.peak_time_s <= start + duration));
-    let r = simulate(
+    let r = simulate_with(
         &model,
         &cushion_of(&model, Some((free.peak_m + 0.5e-3) * 1e3)),
         &curb_drop(),

@@ -279,3 +279,78 @@ fn phase_unwraps_continuously_and_lags() {
         "the head lags by more than half a cycle at 100 Hz"
     );
 }
+
+/// The frequency-response study names its DOFs by id beside their index, and each series'
+/// refined peak is at least its largest sample and within the grid's neighbourhood of it.
+#[test]
+fn the_study_names_its_dofs_and_refines_each_peak() {
+    use cushionopt::design::catalog::Catalog;
+    use cushionopt::response::Quantity;
+    use cushionopt::study::frf::{frequency_response, FrfRequest};
+    use cushionopt::study::Scenario;
+    let scenario = Scenario::new(
+        Model::built_in("weerapong2021").unwrap(),
+        Catalog::built_in(),
+        Some("jay-j2"),
+        &["head.mass=6kg".to_string()],
+    )
+    .unwrap();
+    let model = &scenario.model;
+    let (head, pelvis) = (
+        model.mass_index("head").unwrap(),
+        model.mass_index("pelvis").unwrap(),
+    );
+    let frequency_hz = frf::frequency_grid(0.5, 20.0, 400, Spacing::Log).unwrap();
+    let mut request = FrfRequest {
+        drive: Excitation::Ground,
+        outputs: vec![head, pelvis],
+        relative_to: None,
+        quantity: Quantity::Displacement,
+        frequency_hz: frequency_hz.clone(),
+        amplitude_m: 0.005,
+        method: Method::Modal,
+        speed_m_s: None,
+    };
+    let study = frequency_response(&scenario, &request).unwrap();
+    let ids: Vec<(&str, Option<&str>)> = study
+        .series
+        .iter()
+        .map(|s| (s.output_id.as_str(), s.relative_to_id.as_deref()))
+        .collect();
+    assert_eq!(ids, [("head", None), ("pelvis", None)]);
+    // The study is of the scenario's model (its cushion and the heavier head): the same curve as
+    // the system assembled from it directly.
+    let direct = frf::frequency_response(
+        &System::assemble(model),
+        Excitation::Ground,
+        &[head],
+        &frequency_hz,
+        Method::Direct,
+    )
+    .unwrap();
+    for (m, h) in study.series[0].magnitude.iter().zip(&direct[0]) {
+        assert!((m / h.norm() - 1.0).abs() < 1e-9, "{m} vs {}", h.norm());
+    }
+    for s in &study.series {
+        let largest = s.magnitude.iter().fold(0.0f64, |a, &b| a.max(b));
+        let i = s.magnitude.iter().position(|&m| m == largest).unwrap();
+        assert_eq!(s.peak.grid, (frequency_hz[i], largest));
+        assert!(s.peak.magnitude >= largest, "{:?}", s.peak);
+        let (lo, hi) = (frequency_hz[i.saturating_sub(1)], frequency_hz[i + 1]);
+        assert!(
+            s.peak.frequency_hz >= lo && s.peak.frequency_hz <= hi,
+            "{:?}",
+            s.peak
+        );
+    }
+    request.relative_to = Some(pelvis);
+    request.outputs = vec![head];
+    let ratio = frequency_response(&scenario, &request).unwrap();
+    assert_eq!(ratio.series[0].relative_to_id.as_deref(), Some("pelvis"));
+    // A speed is checked by the study (the one check of a speed).
+    request.speed_m_s = Some(1500.0);
+    assert!(matches!(
+        frequency_response(&scenario, &request),
+        Err(cushionopt::error::Error::Input(_))
+    ));
+}

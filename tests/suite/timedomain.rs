@@ -7,7 +7,7 @@
 
 use crate::common;
 
-use common::run;
+use common::{run, simulate_with};
 use cushionopt::design::catalog::Cushion;
 use cushionopt::load::profile::{iso8608_realisation, Segment};
 use cushionopt::load::quadrature::BandQuadrature;
@@ -260,7 +260,7 @@ fn a_steady_sine_profile_reproduces_the_frequency_response() {
         for quantity in [Quantity::Displacement, Quantity::Acceleration] {
             let mut options = SimulateOptions::new(vec![head, seat], quantity);
             options.sample_rate_hz = Some(fs);
-            let r = simulate(&model, &cushion_of(&model), &profile, speed, &options).unwrap();
+            let r = simulate_with(&model, &cushion_of(&model), &profile, speed, &options).unwrap();
             let per_period = (fs / frequency).round() as usize;
             let window = periods as usize * per_period;
             let start = r.time_s.len() - window - 1;
@@ -340,7 +340,7 @@ fn an_iso8608_road_gives_the_spectral_mean_squares() {
             class: RoadClass::C,
             length_m: length,
         }];
-        let r = simulate(&model, &cushion_of(&model), &profile, speed, &options).unwrap();
+        let r = simulate_with(&model, &cushion_of(&model), &profile, speed, &options).unwrap();
         // The spectral side: the objectives' evaluator (with the wheelbase delay for wheels).
         let setting = Setting::new(
             0.5,
@@ -545,7 +545,7 @@ fn the_rear_wheels_meet_a_curb_drop_a_wheelbase_later() {
         Segment::Flat { length_m: 1.5 },
     ];
     let options = SimulateOptions::new(vec![chassis], Quantity::Acceleration);
-    let r = simulate(&model, &cushion_of(&model), &segments, speed, &options).unwrap();
+    let r = simulate_with(&model, &cushion_of(&model), &segments, speed, &options).unwrap();
     let front = r.ground.iter().find(|g| g.link == "front-tires").unwrap();
     let rear = r.ground.iter().find(|g| g.link == "rear-tires").unwrap();
     let wheelbase = front.position_m - rear.position_m;
@@ -592,7 +592,7 @@ fn the_paper_model_has_no_wheels_and_every_ground_link_sees_the_same_input() {
     assert!(model.wheels().is_empty());
     let text = Model::built_in_text("weerapong2021").unwrap();
     assert!(!text.contains("[[wheel]]"));
-    let r = simulate(
+    let r = simulate_with(
         &model,
         &cushion_of(&model),
         &[Segment::Bump {
@@ -1070,7 +1070,7 @@ fn frf_at_speed_and_a_steady_sine_through_simulate_agree_on_a_wheeled_model() {
     options.sample_rate_hz = Some(fs);
     for quantity in [Quantity::Displacement, Quantity::Acceleration] {
         options.quantity = quantity;
-        let r = simulate(&model, &cushion_of(&model), &profile, speed, &options).unwrap();
+        let r = simulate_with(&model, &cushion_of(&model), &profile, speed, &options).unwrap();
         let per_period = (fs / frequency).round() as usize;
         let window = periods as usize * per_period;
         let end = (length / speed * fs).floor() as usize;
@@ -1136,14 +1136,61 @@ fn the_batch_of_cushions_equals_the_single_cushion_path_bit_for_bit() {
             .collect();
         let mut options = SimulateOptions::new(vec![0, 3, 8], Quantity::Acceleration);
         options.seed = 11;
-        let batch = simulate_cushions(&model, &cushions, &profile, 1.2, &options).unwrap();
+        let scenario =
+            cushionopt::study::Scenario::new(model.clone(), Catalog::built_in(), None, &[])
+                .unwrap();
+        let batch = simulate_cushions(&scenario, &cushions, &profile, 1.2, &options).unwrap();
         assert_eq!(batch.len(), cushions.len());
         for (c, b) in cushions.iter().zip(&batch) {
-            let single = simulate(&model, c, &profile, 1.2, &options).unwrap();
+            // The single-cushion study, on the scenario that chooses this cushion.
+            let one = cushionopt::study::Scenario::new(
+                model.clone(),
+                Catalog::built_in(),
+                Some(&c.id),
+                &[],
+            )
+            .unwrap();
+            let single = simulate(&one, &profile, 1.2, &options).unwrap();
             assert_eq!(&single, b, "cushion {}", c.id);
             assert_eq!(b.cushion, c.id);
         }
         // Different cushions give different responses (the batch is not one result repeated).
         assert_ne!(batch[0].responses, batch[1].responses);
     }
+}
+
+/// `simulate` of a scenario integrates its cushion as it stands in the model: a changed damping
+/// is the damping simulated (the same bits as that cushion given to the batch), under the
+/// catalogue cushion's id.
+#[test]
+fn a_scenario_simulates_its_cushion_with_the_changes() {
+    use cushionopt::design::catalog::{Catalog, Cushion};
+    use cushionopt::study::simulate::simulate_cushions;
+    use cushionopt::study::Scenario;
+    let base = Model::built_in("weerapong2021").unwrap();
+    let changed = Scenario::new(
+        base.clone(),
+        Catalog::built_in(),
+        Some("jay-j2"),
+        &["cushion.damping=5000Ns/m".to_string()],
+    )
+    .unwrap();
+    let plain = Scenario::new(base, Catalog::built_in(), Some("jay-j2"), &[]).unwrap();
+    let profile = [
+        Segment::Step { height_m: -0.05 },
+        Segment::Flat { length_m: 1.0 },
+    ];
+    let options = SimulateOptions::new(vec![8], Quantity::Acceleration);
+    let got = simulate(&changed, &profile, 1.0, &options).unwrap();
+    assert_eq!(got.cushion, "jay-j2");
+    let jay = Cushion {
+        damping_n_s_per_m: 5000.0,
+        ..plain.cushion.clone()
+    };
+    let expected = simulate_cushions(&plain, &[jay], &profile, 1.0, &options)
+        .unwrap()
+        .remove(0);
+    assert_eq!(got, expected);
+    let undamped = simulate(&plain, &profile, 1.0, &options).unwrap();
+    assert_ne!(got.responses, undamped.responses);
 }
