@@ -31,7 +31,8 @@ fn cushion_of(model: &Model) -> Cushion {
     }
 }
 
-/// The curb drop of the example: 50 mm down at 1 m/s.
+/// The curb drop that shows where the linear contacts stop being true (docs/methods.md,
+/// "Unilateral contacts in the time domain"): 50 mm down at 1 m/s.
 fn curb_drop() -> Vec<Segment> {
     vec![
         Segment::Flat { length_m: 0.5 },
