@@ -63,14 +63,6 @@ impl ModalState {
             }
         }
     }
-
-    /// Sets the coordinates below [`FLUSH_BELOW`] to zero.
-    #[inline(always)]
-    fn flush(&mut self) {
-        flush_lanes(&mut self.re);
-        flush_lanes(&mut self.pr);
-        flush_lanes(&mut self.pi);
-    }
 }
 
 /// The modal values of one mode list in lane groups, padded with zeros.
@@ -124,62 +116,6 @@ pub(super) struct HotLoop<'a> {
 }
 
 impl HotLoop<'_> {
-    /// Σ_r Re(c_r f_r) of output j (without the ground's share), in [`LANES`] partial sums
-    /// added in a fixed order.
-    #[inline(always)]
-    fn modal_output(&self, j: usize, s: &ModalState) -> f64 {
-        let mut acc = [0.0; LANES];
-        for (c, f) in self.out_re[j].iter().zip(&s.re) {
-            for l in 0..LANES {
-                acc[l] += c[l] * f[l];
-            }
-        }
-        for ((cr, ci), (fr, fi)) in self.out_cr[j]
-            .iter()
-            .zip(&self.out_ci[j])
-            .zip(s.pr.iter().zip(&s.pi))
-        {
-            for l in 0..LANES {
-                acc[l] += cr[l] * fr[l];
-                acc[l] += ci[l] * fi[l];
-            }
-        }
-        (acc[0] + acc[1]) + (acc[2] + acc[3])
-    }
-
-    /// η ← e^{λh} η, the free part of a step.
-    #[inline(always)]
-    fn decay(&self, s: &mut ModalState) {
-        for (e, d) in s.re.iter_mut().zip(&self.decay_re) {
-            for l in 0..LANES {
-                e[l] *= d[l];
-            }
-        }
-        for ((pr, pi), (dr, di)) in
-            s.pr.iter_mut()
-                .zip(s.pi.iter_mut())
-                .zip(self.decay_r.iter().zip(&self.decay_i))
-        {
-            for l in 0..LANES {
-                let (a, b) = (pr[l], pi[l]);
-                pr[l] = dr[l] * a - di[l] * b;
-                pi[l] = dr[l] * b + di[l] * a;
-            }
-        }
-    }
-
-    /// The shifted step from sample k to k + 1: f ← e^{λh} f + Σ_g input_g u_g,k.
-    #[inline(always)]
-    fn step(&self, s: &mut ModalState, k: usize) {
-        self.decay(s);
-        for (g, signal) in self.signals.iter().enumerate() {
-            s.add_scaled(
-                (&self.input_re[g], &self.input_r[g], &self.input_i[g]),
-                signal[k],
-            );
-        }
-    }
-
     /// η ± Σ_g next_g u_g,k: from the modal coordinates to the shifted ones (sign −1) and back
     /// (sign +1).
     fn shifted(&self, mut s: ModalState, k: usize, sign: f64) -> ModalState {
@@ -190,45 +126,6 @@ impl HotLoop<'_> {
             );
         }
         s
-    }
-
-    /// The outputs at samples k0 … k0 + len − 1 into `out[j]`, from the modal state `s` at k0;
-    /// returns the state at k0 + len (or at the last sample).
-    #[inline(always)]
-    fn forced(&self, k0: usize, len: usize, s: ModalState, out: &mut [&mut [f64]]) -> ModalState {
-        let mut f = self.shifted(s, k0, -1.0);
-        for i in 0..len {
-            let k = k0 + i;
-            if i % FLUSH_EVERY == 0 {
-                f.flush();
-            }
-            for (j, o) in out.iter_mut().enumerate() {
-                let mut direct = 0.0;
-                for (b, signal) in self.feed[j].iter().zip(self.signals) {
-                    direct += b * signal[k];
-                }
-                o[i] = self.modal_output(j, &f) + direct;
-            }
-            if k + 1 == self.samples {
-                return self.shifted(f, k, 1.0);
-            }
-            self.step(&mut f, k);
-        }
-        self.shifted(f, k0 + len, 1.0)
-    }
-
-    /// Adds to `out[j]` the free response from the modal state `s` over `len` samples.
-    #[inline(always)]
-    fn free(&self, len: usize, mut s: ModalState, out: &mut [&mut [f64]]) {
-        for i in 0..len {
-            if i % FLUSH_EVERY == 0 {
-                s.flush();
-            }
-            for (j, o) in out.iter_mut().enumerate() {
-                o[i] += self.modal_output(j, &s);
-            }
-            self.decay(&mut s);
-        }
     }
 
     /// e^{λhm} η: the free response m steps on.
@@ -250,30 +147,15 @@ impl HotLoop<'_> {
         out
     }
 
-    /// The forced response of [`HotLoop::forced`], on the fastest loop for the model's shape.
-    fn forced_fast(
-        &self,
-        k0: usize,
-        len: usize,
-        s: ModalState,
-        out: &mut [&mut [f64]],
-    ) -> ModalState {
-        self.dispatch(Task::Forced { k0, len, s, out })
-            .expect("a forced stretch returns its final state")
-    }
-
-    /// The free response of [`HotLoop::free`], on the fastest loop for the model's shape.
-    fn free_fast(&self, len: usize, s: ModalState, out: &mut [&mut [f64]]) {
-        self.dispatch(Task::Free { len, s, out });
-    }
-
-    /// Runs a task on the [`FixedLoop`] of the model's shape where there is one, else on this
-    /// general loop (each on its AVX2 build where the CPU has it, [`run_task`]).
-    fn dispatch(&self, task: Task<'_, '_>) -> Option<ModalState> {
+    /// Runs `job` on the [`Kernel`] of the model's shape: its lane groups in arrays where the
+    /// shape is one of the small models' (up to four groups of real poles and four of pairs),
+    /// else in vectors of the model's size. Both are the one loop, [`Kernel::forced`] and
+    /// [`Kernel::free`], so they give the same bits (the tests check every shape).
+    fn dispatch<J: Job>(&self, job: J) -> J::Out {
         macro_rules! shapes {
             ($(($r:literal, $c:literal)),*) => {
                 match (self.decay_re.len(), self.decay_r.len()) {
-                    $(($r, $c) => return run_task(&FixedLoop::<$r, $c>::new(self), task),)*
+                    $(($r, $c) => return job.on(&Kernel::<[Lane; $r], [Lane; $c]>::new(self)),)*
                     _ => {}
                 }
             };
@@ -304,50 +186,40 @@ impl HotLoop<'_> {
             (4, 3),
             (4, 4)
         );
-        run_task(self, task)
+        job.on(&Kernel::<Vec<Lane>, Vec<Lane>>::new(self))
     }
 
+    /// The outputs at samples k0 … k0 + len − 1 into `out[j]`, from the modal state `s` at k0,
+    /// on the kernel of the model's shape; returns the state at k0 + len (or at the last sample).
+    #[cfg(test)]
+    fn forced_fast(
+        &self,
+        k0: usize,
+        len: usize,
+        s: ModalState,
+        out: &mut [&mut [f64]],
+    ) -> ModalState {
+        self.dispatch(OneTask(Task::Forced { k0, len, s, out }))
+            .expect("a forced stretch returns its final state")
+    }
+
+    /// Adds to `out[j]` the free response from the modal state `s` over `len` samples, on the
+    /// kernel of the model's shape.
+    #[cfg(test)]
+    fn free_fast(&self, len: usize, s: ModalState, out: &mut [&mut [f64]]) {
+        self.dispatch(OneTask(Task::Free { len, s, out }));
+    }
+
+    /// The `outputs` outputs at every sample from the modal state `start` at sample 0.
+    ///
     /// A long record is integrated as two halves at once, the second from rest, and then the
     /// free response of the true state at the half-way sample (e^{λh(k−m)} η_m per mode, the
     /// first half's end) is added to the second half, in chunks on all threads: the recurrences
-    /// are linear, so this is the sequential result to rounding (tests/suite/simspeed.rs holds it to
+    /// are linear, so this is the sequential result to rounding (the unit tests hold it to
     /// 1e-12). The split is fixed by the record's length, never by the number of threads, so a
     /// result is the same on any machine.
     pub(super) fn run(&self, start: ModalState, outputs: usize) -> Vec<Vec<f64>> {
-        use rayon::prelude::*;
-        let n = self.samples;
-        let mut result: Vec<Vec<f64>> = (0..outputs).map(|_| vec![0.0; n]).collect();
-        if outputs == 0 {
-            return result;
-        }
-        if n < SPLIT_MIN_SAMPLES {
-            let mut out: Vec<&mut [f64]> = result.iter_mut().map(|o| o.as_mut_slice()).collect();
-            self.forced_fast(0, n, start, &mut out);
-            return result;
-        }
-        let half = n / 2;
-        let (mut first, mut second): (Vec<&mut [f64]>, Vec<&mut [f64]>) =
-            result.iter_mut().map(|o| o.split_at_mut(half)).unzip();
-        let zero = ModalState::zero(start.re.len(), start.pr.len());
-        let (at_half, _) = rayon::join(
-            || self.forced_fast(0, half, start, &mut first),
-            || self.forced_fast(half, n - half, zero, &mut second),
-        );
-        // The second half's free response, chunk by chunk from e^{λh·offset} η_m.
-        let mut chunks: Vec<Vec<&mut [f64]>> = Vec::new();
-        for o in second.iter_mut() {
-            for (c, piece) in o.chunks_mut(FREE_CHUNK).enumerate() {
-                if chunks.len() <= c {
-                    chunks.push(Vec::new());
-                }
-                chunks[c].push(piece);
-            }
-        }
-        chunks.par_iter_mut().enumerate().for_each(|(c, out)| {
-            let len = out[0].len();
-            self.free_fast(len, self.advanced(&at_half, c * FREE_CHUNK), out);
-        });
-        result
+        self.dispatch(Whole { start, outputs })
     }
 }
 
@@ -363,54 +235,93 @@ fn flush_lanes(groups: &mut [Lane]) {
     }
 }
 
-/// A lane-group table as an array of R groups (its length is R by construction).
-fn fixed<const R: usize>(table: &[Lane]) -> [Lane; R] {
-    table
-        .try_into()
-        .expect("a table has one lane group per group of modes")
+/// Where a kernel keeps one kind of lane group (the real poles', or the pairs' real or imaginary
+/// parts), for its coefficients and its state: a vector of the model's size, or an array of a
+/// size fixed when compiled, which the compiler keeps in registers across a step.
+trait Groups: Clone + Send + Sync {
+    /// The groups of a table (its length is the kernel's by construction).
+    fn of(table: &[Lane]) -> Self;
+    fn get(&self) -> &[Lane];
+    fn get_mut(&mut self) -> &mut [Lane];
+    fn into_vec(self) -> Vec<Lane>;
 }
 
-/// [`HotLoop`] with its numbers of real (R) and pair (C) lane groups known when compiled: the
-/// same operations in the same order as [`HotLoop::forced`] and [`HotLoop::free`] (so the
-/// same bits, which the tests check), but with the state in registers across a step instead of
-/// in memory. Built for the shapes up to four groups of each ([`HotLoop::forced_dispatch`]);
-/// larger models take the general loop.
-struct FixedLoop<'h, 'a, const R: usize, const C: usize> {
+impl Groups for Vec<Lane> {
+    fn of(table: &[Lane]) -> Self {
+        table.to_vec()
+    }
+    #[inline(always)]
+    fn get(&self) -> &[Lane] {
+        self
+    }
+    #[inline(always)]
+    fn get_mut(&mut self) -> &mut [Lane] {
+        self
+    }
+    fn into_vec(self) -> Vec<Lane> {
+        self
+    }
+}
+
+impl<const N: usize> Groups for [Lane; N] {
+    fn of(table: &[Lane]) -> Self {
+        table
+            .try_into()
+            .expect("a table has one lane group per group of modes")
+    }
+    #[inline(always)]
+    fn get(&self) -> &[Lane] {
+        self
+    }
+    #[inline(always)]
+    fn get_mut(&mut self) -> &mut [Lane] {
+        self
+    }
+    fn into_vec(self) -> Vec<Lane> {
+        self.to_vec()
+    }
+}
+
+/// One coefficient per mode in lane groups: of the real poles, and of the pairs' real and
+/// imaginary parts.
+struct Coefficients<R, C> {
+    re: R,
+    r: C,
+    i: C,
+}
+
+impl<R: Groups, C: Groups> Coefficients<R, C> {
+    fn of(re: &[Lane], r: &[Lane], i: &[Lane]) -> Self {
+        Coefficients {
+            re: R::of(re),
+            r: C::of(r),
+            i: C::of(i),
+        }
+    }
+}
+
+/// The hot loop itself: [`HotLoop`]'s tables with the real poles' groups held in `R` and the
+/// pairs' in `C` ([`Groups`]). One step is the decay of every mode, then each input's term;
+/// an output is Σ_r Re(c_r f_r) in [`LANES`] partial sums added in a fixed order, plus the
+/// ground's direct share.
+struct Kernel<'h, 'a, R, C> {
     hot: &'h HotLoop<'a>,
-    decay_re: [Lane; R],
-    decay_r: [Lane; C],
-    decay_i: [Lane; C],
+    decay_re: R,
+    decay_r: C,
+    decay_i: C,
     /// Per distinct input: its coefficients and its samples.
     inputs: Vec<(Coefficients<R, C>, &'a [f64])>,
     /// Per output: its coefficients.
     outputs: Vec<Coefficients<R, C>>,
 }
 
-/// One coefficient per mode in lane groups: of the real poles, and of the pairs' real and
-/// imaginary parts.
-struct Coefficients<const R: usize, const C: usize> {
-    re: [Lane; R],
-    r: [Lane; C],
-    i: [Lane; C],
-}
-
-impl<const R: usize, const C: usize> Coefficients<R, C> {
-    fn of(re: &[Lane], r: &[Lane], i: &[Lane]) -> Self {
-        Coefficients {
-            re: fixed(re),
-            r: fixed(r),
-            i: fixed(i),
-        }
-    }
-}
-
-impl<'h, 'a, const R: usize, const C: usize> FixedLoop<'h, 'a, R, C> {
+impl<'h, 'a, R: Groups, C: Groups> Kernel<'h, 'a, R, C> {
     fn new(hot: &'h HotLoop<'a>) -> Self {
-        FixedLoop {
+        Kernel {
             hot,
-            decay_re: fixed(&hot.decay_re),
-            decay_r: fixed(&hot.decay_r),
-            decay_i: fixed(&hot.decay_i),
+            decay_re: R::of(&hot.decay_re),
+            decay_r: C::of(&hot.decay_r),
+            decay_i: C::of(&hot.decay_i),
             inputs: (0..hot.signals.len())
                 .map(|g| {
                     let table =
@@ -424,53 +335,90 @@ impl<'h, 'a, const R: usize, const C: usize> FixedLoop<'h, 'a, R, C> {
         }
     }
 
+    /// Σ_r Re(c_r f_r) of output j (without the ground's share).
     #[inline(always)]
-    fn modal_output(&self, j: usize, re: &[Lane; R], pr: &[Lane; C], pi: &[Lane; C]) -> f64 {
+    fn modal_output(&self, j: usize, re: &R, pr: &C, pi: &C) -> f64 {
         let c = &self.outputs[j];
+        let (cre, cr, ci) = (c.re.get(), c.r.get(), c.i.get());
+        let (re, pr, pi) = (re.get(), pr.get(), pi.get());
         let mut acc = [0.0; LANES];
-        for g in 0..R {
+        for g in 0..re.len() {
             for l in 0..LANES {
-                acc[l] += c.re[g][l] * re[g][l];
+                acc[l] += cre[g][l] * re[g][l];
             }
         }
-        for g in 0..C {
+        for g in 0..pr.len() {
             for l in 0..LANES {
-                acc[l] += c.r[g][l] * pr[g][l];
-                acc[l] += c.i[g][l] * pi[g][l];
+                acc[l] += cr[g][l] * pr[g][l];
+                acc[l] += ci[g][l] * pi[g][l];
             }
         }
         (acc[0] + acc[1]) + (acc[2] + acc[3])
     }
 
+    /// η ← e^{λh} η, the free part of a step.
     #[inline(always)]
-    fn decay(&self, re: &mut [Lane; R], pr: &mut [Lane; C], pi: &mut [Lane; C]) {
-        for g in 0..R {
+    fn decay(&self, re: &mut R, pr: &mut C, pi: &mut C) {
+        let (dre, dr, di) = (self.decay_re.get(), self.decay_r.get(), self.decay_i.get());
+        let re = re.get_mut();
+        for g in 0..re.len() {
             for l in 0..LANES {
-                re[g][l] *= self.decay_re[g][l];
+                re[g][l] *= dre[g][l];
             }
         }
-        for g in 0..C {
+        let (pr, pi) = (pr.get_mut(), pi.get_mut());
+        for g in 0..pr.len() {
             for l in 0..LANES {
                 let (a, b) = (pr[g][l], pi[g][l]);
-                pr[g][l] = self.decay_r[g][l] * a - self.decay_i[g][l] * b;
-                pi[g][l] = self.decay_r[g][l] * b + self.decay_i[g][l] * a;
+                pr[g][l] = dr[g][l] * a - di[g][l] * b;
+                pi[g][l] = dr[g][l] * b + di[g][l] * a;
             }
         }
     }
 
-    fn state(s: &ModalState) -> ([Lane; R], [Lane; C], [Lane; C]) {
-        (fixed(&s.re), fixed(&s.pr), fixed(&s.pi))
-    }
-
-    fn modal_state(re: [Lane; R], pr: [Lane; C], pi: [Lane; C]) -> ModalState {
-        ModalState {
-            re: re.to_vec(),
-            pr: pr.to_vec(),
-            pi: pi.to_vec(),
+    /// The shifted step from sample k to k + 1: f ← e^{λh} f + Σ_g input_g u_g,k.
+    #[inline(always)]
+    fn step(&self, re: &mut R, pr: &mut C, pi: &mut C, k: usize) {
+        self.decay(re, pr, pi);
+        let (re, pr, pi) = (re.get_mut(), pr.get_mut(), pi.get_mut());
+        for (a, signal) in &self.inputs {
+            let u = signal[k];
+            let (are, ar, ai) = (a.re.get(), a.r.get(), a.i.get());
+            for g in 0..re.len() {
+                for l in 0..LANES {
+                    re[g][l] += are[g][l] * u;
+                }
+            }
+            for g in 0..pr.len() {
+                for l in 0..LANES {
+                    pr[g][l] += ar[g][l] * u;
+                    pi[g][l] += ai[g][l] * u;
+                }
+            }
         }
     }
 
-    /// [`HotLoop::forced`].
+    #[inline(always)]
+    fn flush(re: &mut R, pr: &mut C, pi: &mut C) {
+        flush_lanes(re.get_mut());
+        flush_lanes(pr.get_mut());
+        flush_lanes(pi.get_mut());
+    }
+
+    fn state(s: &ModalState) -> (R, C, C) {
+        (R::of(&s.re), C::of(&s.pr), C::of(&s.pi))
+    }
+
+    fn modal_state(re: R, pr: C, pi: C) -> ModalState {
+        ModalState {
+            re: re.into_vec(),
+            pr: pr.into_vec(),
+            pi: pi.into_vec(),
+        }
+    }
+
+    /// The outputs at samples k0 … k0 + len − 1 into `out[j]`, from the modal state `s` at k0;
+    /// returns the state at k0 + len (or at the last sample).
     #[inline(always)]
     fn forced(&self, k0: usize, len: usize, s: ModalState, out: &mut [&mut [f64]]) -> ModalState {
         let hot = self.hot;
@@ -478,9 +426,7 @@ impl<'h, 'a, const R: usize, const C: usize> FixedLoop<'h, 'a, R, C> {
         for i in 0..len {
             let k = k0 + i;
             if i % FLUSH_EVERY == 0 {
-                flush_lanes(&mut re);
-                flush_lanes(&mut pr);
-                flush_lanes(&mut pi);
+                Self::flush(&mut re, &mut pr, &mut pi);
             }
             for (j, o) in out.iter_mut().enumerate() {
                 let mut direct = 0.0;
@@ -492,34 +438,18 @@ impl<'h, 'a, const R: usize, const C: usize> FixedLoop<'h, 'a, R, C> {
             if k + 1 == hot.samples {
                 return hot.shifted(Self::modal_state(re, pr, pi), k, 1.0);
             }
-            self.decay(&mut re, &mut pr, &mut pi);
-            for (a, signal) in &self.inputs {
-                let u = signal[k];
-                for g in 0..R {
-                    for l in 0..LANES {
-                        re[g][l] += a.re[g][l] * u;
-                    }
-                }
-                for g in 0..C {
-                    for l in 0..LANES {
-                        pr[g][l] += a.r[g][l] * u;
-                        pi[g][l] += a.i[g][l] * u;
-                    }
-                }
-            }
+            self.step(&mut re, &mut pr, &mut pi, k);
         }
         hot.shifted(Self::modal_state(re, pr, pi), k0 + len, 1.0)
     }
 
-    /// [`HotLoop::free`].
+    /// Adds to `out[j]` the free response from the modal state `s` over `len` samples.
     #[inline(always)]
     fn free(&self, len: usize, s: ModalState, out: &mut [&mut [f64]]) {
         let (mut re, mut pr, mut pi) = Self::state(&s);
         for i in 0..len {
             if i % FLUSH_EVERY == 0 {
-                flush_lanes(&mut re);
-                flush_lanes(&mut pr);
-                flush_lanes(&mut pi);
+                Self::flush(&mut re, &mut pr, &mut pi);
             }
             for (j, o) in out.iter_mut().enumerate() {
                 o[i] += self.modal_output(j, &re, &pr, &pi);
@@ -529,61 +459,133 @@ impl<'h, 'a, const R: usize, const C: usize> FixedLoop<'h, 'a, R, C> {
     }
 }
 
-impl Loop for HotLoop<'_> {
-    #[inline(always)]
-    fn forced(&self, k0: usize, len: usize, s: ModalState, out: &mut [&mut [f64]]) -> ModalState {
-        HotLoop::forced(self, k0, len, s, out)
-    }
+/// What [`HotLoop::dispatch`] runs on the kernel of the model's shape.
+trait Job {
+    type Out;
+    fn on<R: Groups, C: Groups>(self, kernel: &Kernel<'_, '_, R, C>) -> Self::Out;
+}
 
-    #[inline(always)]
-    fn free(&self, len: usize, s: ModalState, out: &mut [&mut [f64]]) {
-        HotLoop::free(self, len, s, out)
+/// One stretch of work (the tests run stretches on their own).
+#[cfg(test)]
+struct OneTask<'o, 's>(Task<'o, 's>);
+
+#[cfg(test)]
+impl Job for OneTask<'_, '_> {
+    type Out = Option<ModalState>;
+    fn on<R: Groups, C: Groups>(self, kernel: &Kernel<'_, '_, R, C>) -> Self::Out {
+        run_task(kernel, self.0)
     }
 }
 
-impl<const R: usize, const C: usize> Loop for FixedLoop<'_, '_, R, C> {
-    #[inline(always)]
-    fn forced(&self, k0: usize, len: usize, s: ModalState, out: &mut [&mut [f64]]) -> ModalState {
-        FixedLoop::forced(self, k0, len, s, out)
-    }
+/// A whole record ([`HotLoop::run`]).
+struct Whole {
+    start: ModalState,
+    outputs: usize,
+}
 
-    #[inline(always)]
-    fn free(&self, len: usize, s: ModalState, out: &mut [&mut [f64]]) {
-        FixedLoop::free(self, len, s, out)
+impl Job for Whole {
+    type Out = Vec<Vec<f64>>;
+    fn on<R: Groups, C: Groups>(self, kernel: &Kernel<'_, '_, R, C>) -> Self::Out {
+        use rayon::prelude::*;
+        let (start, hot) = (self.start, kernel.hot);
+        let n = hot.samples;
+        let mut result: Vec<Vec<f64>> = (0..self.outputs).map(|_| vec![0.0; n]).collect();
+        if self.outputs == 0 {
+            return result;
+        }
+        if n < SPLIT_MIN_SAMPLES {
+            let mut out: Vec<&mut [f64]> = result.iter_mut().map(|o| o.as_mut_slice()).collect();
+            run_task(
+                kernel,
+                Task::Forced {
+                    k0: 0,
+                    len: n,
+                    s: start,
+                    out: &mut out,
+                },
+            );
+            return result;
+        }
+        let half = n / 2;
+        let (mut first, mut second): (Vec<&mut [f64]>, Vec<&mut [f64]>) =
+            result.iter_mut().map(|o| o.split_at_mut(half)).unzip();
+        let zero = ModalState::zero(start.re.len(), start.pr.len());
+        let (at_half, _) = rayon::join(
+            || {
+                run_task(
+                    kernel,
+                    Task::Forced {
+                        k0: 0,
+                        len: half,
+                        s: start,
+                        out: &mut first,
+                    },
+                )
+            },
+            || {
+                run_task(
+                    kernel,
+                    Task::Forced {
+                        k0: half,
+                        len: n - half,
+                        s: zero,
+                        out: &mut second,
+                    },
+                )
+            },
+        );
+        let at_half = at_half.expect("a forced stretch returns its final state");
+        // The second half's free response, chunk by chunk from e^{λh·offset} η_m.
+        let mut chunks: Vec<Vec<&mut [f64]>> = Vec::new();
+        for o in second.iter_mut() {
+            for (c, piece) in o.chunks_mut(FREE_CHUNK).enumerate() {
+                if chunks.len() <= c {
+                    chunks.push(Vec::new());
+                }
+                chunks[c].push(piece);
+            }
+        }
+        chunks.par_iter_mut().enumerate().for_each(|(c, out)| {
+            let len = out[0].len();
+            let s = hot.advanced(&at_half, c * FREE_CHUNK);
+            run_task(kernel, Task::Free { len, s, out });
+        });
+        result
     }
 }
 
-/// The two stretches of work of a hot loop ([`HotLoop`] or a [`FixedLoop`]).
-trait Loop {
-    /// The outputs of a stretch from a modal state, and the state at its end.
-    fn forced(&self, k0: usize, len: usize, s: ModalState, out: &mut [&mut [f64]]) -> ModalState;
-    /// The free response from a modal state, added to the outputs.
-    fn free(&self, len: usize, s: ModalState, out: &mut [&mut [f64]]);
-}
-
-/// Runs a task on a loop, on the AVX2 build of the loop where [`crate::simd::avx2`] allows it
-/// (the same bits as the baseline build: tested for every shape).
-fn run_task<L: Loop>(hot: &L, task: Task<'_, '_>) -> Option<ModalState> {
+/// Runs a task on a kernel, on the AVX2 build of the kernel where [`crate::simd::avx2`] allows
+/// it (the same bits as the baseline build: tested for every shape).
+fn run_task<R: Groups, C: Groups>(
+    kernel: &Kernel<'_, '_, R, C>,
+    task: Task<'_, '_>,
+) -> Option<ModalState> {
     #[cfg(target_arch = "x86_64")]
     if crate::simd::avx2() {
         // SAFETY: `simd::avx2` is true only where the CPU supports AVX2.
-        return unsafe { run_task_avx2(hot, task) };
+        return unsafe { run_task_avx2(kernel, task) };
     }
-    run_task_here(hot, task)
+    run_task_here(kernel, task)
 }
 
 #[cfg(target_arch = "x86_64")]
 #[target_feature(enable = "avx2")]
-fn run_task_avx2<L: Loop>(hot: &L, task: Task<'_, '_>) -> Option<ModalState> {
-    run_task_here(hot, task)
+fn run_task_avx2<R: Groups, C: Groups>(
+    kernel: &Kernel<'_, '_, R, C>,
+    task: Task<'_, '_>,
+) -> Option<ModalState> {
+    run_task_here(kernel, task)
 }
 
 #[inline(always)]
-fn run_task_here<L: Loop>(hot: &L, task: Task<'_, '_>) -> Option<ModalState> {
+fn run_task_here<R: Groups, C: Groups>(
+    kernel: &Kernel<'_, '_, R, C>,
+    task: Task<'_, '_>,
+) -> Option<ModalState> {
     match task {
-        Task::Forced { k0, len, s, out } => Some(hot.forced(k0, len, s, out)),
+        Task::Forced { k0, len, s, out } => Some(kernel.forced(k0, len, s, out)),
         Task::Free { len, s, out } => {
-            hot.free(len, s, out);
+            kernel.free(len, s, out);
             None
         }
     }
@@ -654,6 +656,12 @@ mod tests {
         }
     }
 
+    /// The kernel with its lane groups in vectors, whatever the shape (called here directly, on
+    /// the baseline build).
+    fn general<'h, 'a>(hot: &'h HotLoop<'a>) -> Kernel<'h, 'a, Vec<Lane>, Vec<Lane>> {
+        Kernel::new(hot)
+    }
+
     #[test]
     fn the_fixed_shape_loops_are_the_general_loop_bit_for_bit() {
         let n = 3000;
@@ -675,13 +683,13 @@ mod tests {
                 let mut out: Vec<&mut [f64]> = vec![&mut a, &mut b];
                 let end = match (fast, forced) {
                     (true, true) => Some(hot.forced_fast(7, n - 7, start.clone(), &mut out)),
-                    (false, true) => Some(hot.forced(7, n - 7, start.clone(), &mut out)),
+                    (false, true) => Some(general(&hot).forced(7, n - 7, start.clone(), &mut out)),
                     (true, false) => {
                         hot.free_fast(n - 7, start.clone(), &mut out);
                         None
                     }
                     (false, false) => {
-                        hot.free(n - 7, start.clone(), &mut out);
+                        general(&hot).free(n - 7, start.clone(), &mut out);
                         None
                     }
                 };
