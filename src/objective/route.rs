@@ -18,9 +18,8 @@
 //!    state `W (G u) = G (W u)` exactly (for several ground signals, Σ_g G_g W u_g): the same
 //!    discrete-time system, so nothing is re-discretised and no partial fractions over the
 //!    system's and the weighting's poles are formed. Zero state holds because every ground signal
-//!    starts at 0 (the path starts at height 0 and is level before it); where one does not, the
-//!    previous kernel (`RouteSweep::run_fused`: the ground itself through the
-//!    modes, Wk in parallel form in the loop) is used. Each mode is kept in the shifted state
+//!    starts at 0 (the path starts at height 0 and is level before it); where one did not, the
+//!    reference below would be used. Each mode is kept in the shifted state
 //!    `f = η − next·v` (η the modal coordinate, `next` its coefficient of the next input sample),
 //!    `f_{k+1} = e^{λh} f_k + (e^{λh}·next + now) v_k`, so it takes one input term a sample and the
 //!    output gains a direct term `Σ_r o_r next_r · v_k`;
@@ -42,9 +41,9 @@
 //! offset; the mean of a simulated acceleration is the velocity change over the trip divided by its
 //! duration, about zero). [`RouteSweep::evaluate_reference`] computes it that way — the integrator's
 //! own run, then the cascaded sections, then [`crate::exposure::metrics::metrics`] — and the tests
-//! hold the lock-step kernel to it and to the previous kernel within 1e-9 (measured 3e-13 and
-//! 7e-12). Where the fast path does not apply (a model whose modal map disagrees with the matrix
-//! exponential, or an output on a ground link) the reference is used.
+//! hold the lock-step kernel to it within 1e-9. Where the fast path does not apply (a model whose
+//! modal map disagrees with the matrix exponential, an output on a ground link, a ground that
+//! does not start at 0) the reference is used.
 //!
 //! **Sample rate.** The largest of `simulate`'s default rates over the segments (each at its speed
 //! and with its shortest feature; [`crate::load::course::sample_rate_rules`]), and at least the
@@ -52,8 +51,8 @@
 //! own rate without interpolation. For the 0.5–80 Hz band that is 2000 Hz, as in `simulate`.
 
 use crate::error::{Error, InputError, Location, Result};
-use crate::exposure::filter::{Biquad, ChannelWeighting, WeightingFilter, MIN_INTERNAL_RATE_HZ};
-use crate::exposure::metrics::{metrics, LaneAccumulator, Metrics, MetricsAccumulator};
+use crate::exposure::filter::{ChannelWeighting, WeightingFilter, MIN_INTERNAL_RATE_HZ};
+use crate::exposure::metrics::{metrics, LaneAccumulator, Metrics};
 use crate::exposure::BAND_EDGE_FRACTION;
 use crate::load::course::{Course, WheelLayout};
 use crate::load::route::Route;
@@ -66,55 +65,6 @@ use num_complex::Complex64;
 
 /// Cushions run in lock-step by [`RouteSweep::evaluate_many`] (the lanes of its kernel).
 pub const LANES: usize = 4;
-
-/// ISO 2631-1 Wk as a digital filter in parallel form: `W(z) = direct + Σ_p residue_p/(z − p)`
-/// over the poles of the bilinear sections, each complex pair once (its output is twice the real
-/// part).
-#[derive(Debug, Clone, PartialEq)]
-pub(crate) struct ParallelWeighting {
-    /// W(z) as z → ∞: the product of the sections' b0.
-    pub direct: f64,
-    /// One pole of each pair (and each real pole).
-    pub poles: Vec<Complex64>,
-    /// The residue at each pole, doubled for a pair (the output is Re(residue · state)).
-    pub residues: Vec<Complex64>,
-}
-
-impl ParallelWeighting {
-    /// The partial fractions of the product of `sections` (poles must be distinct, which the
-    /// weightings' are: their corners are apart).
-    pub fn of(sections: &[Biquad]) -> ParallelWeighting {
-        // Section j: (b0 z² + b1 z + b2) / (z² + a1 z + a2).
-        let num = |s: &Biquad, z: Complex64| s.b[0] * z * z + s.b[1] * z + s.b[2];
-        let den = |s: &Biquad, z: Complex64| z * z + s.a[0] * z + s.a[1];
-        let mut poles = Vec::new();
-        let mut residues = Vec::new();
-        for (j, s) in sections.iter().enumerate() {
-            let disc = Complex64::new(s.a[0] * s.a[0] - 4.0 * s.a[1], 0.0).sqrt();
-            let roots = [(-s.a[0] + disc) / 2.0, (-s.a[0] - disc) / 2.0];
-            let pair = roots[0].im != 0.0;
-            for (which, &p) in roots.iter().enumerate() {
-                if pair && p.im < 0.0 {
-                    continue;
-                }
-                let other = roots[1 - which];
-                let mut r = num(s, p) / (p - other);
-                for (i, t) in sections.iter().enumerate() {
-                    if i != j {
-                        r *= num(t, p) / den(t, p);
-                    }
-                }
-                poles.push(p);
-                residues.push(if pair { 2.0 * r } else { r });
-            }
-        }
-        ParallelWeighting {
-            direct: sections.iter().map(|s| s.b[0]).product(),
-            poles,
-            residues,
-        }
-    }
-}
 
 /// Exposure at each output DOF of one cushion over the route.
 #[derive(Debug, Clone, PartialEq)]
@@ -178,10 +128,8 @@ pub struct RouteSweep {
     kept: Kept,
     /// The signal under each ground input of the system.
     group_of: Vec<usize>,
-    /// Wk at the route's rate, cascaded (reference, and the weighted ground) and in parallel
-    /// form (the previous kernel).
+    /// Wk at the route's rate, cascaded (the reference, and the weighted ground).
     filter: WeightingFilter,
-    parallel: ParallelWeighting,
 }
 
 impl RouteSweep {
@@ -214,7 +162,6 @@ impl RouteSweep {
         let ground = cached_ground(key, || realise(route, &course, band_hz, rate, &layout))?;
         let filter = WeightingFilter::design(ChannelWeighting::Wk, rate, BAND_EDGE_FRACTION * rate);
         debug_assert!(filter.interpolator.is_none());
-        let parallel = ParallelWeighting::of(&filter.sections);
         let kept = {
             let key = format!("{model:?} {dofs:?} {compression}");
             let mut all = ground.kept.lock().unwrap_or_else(|e| e.into_inner());
@@ -237,7 +184,6 @@ impl RouteSweep {
             system,
             group_of: ground.group_of.clone(),
             filter,
-            parallel,
             ground,
         })
     }
@@ -277,8 +223,7 @@ impl RouteSweep {
             peaks[i] = self.peak_compression(&integrator)?;
             match integrator.modal_recurrences(&self.dofs, Quantity::Acceleration) {
                 Some(rec) if self.ground.weighted.is_some() => fast.push((i, rec)),
-                Some(rec) => out[i] = Some(self.run_fused(&rec)),
-                None => out[i] = Some(self.reference_metrics(&integrator)?),
+                _ => out[i] = Some(self.reference_metrics(&integrator)?),
             }
         }
         for chunk in fast.chunks(LANES) {
@@ -335,25 +280,6 @@ impl RouteSweep {
                 self.values(m, p)
             })
             .collect()
-    }
-
-    /// The previous fast path, one cushion at a time: the modal recurrences driven by the ground
-    /// itself and Wk in parallel form inside the loop (what `evaluate_many` runs where the
-    /// lock-step kernel does not apply, a ground signal that does not start at 0), whole: the
-    /// unit tests' second reference for the lock-step kernel.
-    #[cfg(test)]
-    fn evaluate_fused_weighting(
-        &self,
-        stiffness_n_per_m: f64,
-        damping_n_s_per_m: f64,
-    ) -> Result<RouteValues> {
-        let integrator = self.integrator(stiffness_n_per_m, damping_n_s_per_m)?;
-        let metrics = match integrator.modal_recurrences(&self.dofs, Quantity::Acceleration) {
-            Some(rec) => self.run_fused(&rec),
-            None => self.reference_metrics(&integrator)?,
-        };
-        let peak = self.peak_compression(&integrator)?;
-        self.values(metrics, peak)
     }
 
     /// The same by the reference route: the integrator's own run, the cascaded sections, and
@@ -604,93 +530,6 @@ impl RouteSweep {
             .map(|l| acc.iter().map(|a| a.finish(l)).collect())
             .collect()
     }
-
-    /// The fused kernel: modal recurrences, outputs, parallel-form weighting and metrics in one
-    /// pass over the samples.
-    fn run_fused(&self, rec: &crate::response::time::ModalRecurrences) -> Vec<Metrics> {
-        let groups = self.ground.signals.len();
-        let outputs = self.dofs.len();
-        // Merge the inputs that share a signal, and split real poles from pairs.
-        let merged = |table: &Vec<Vec<Complex64>>, r: usize| -> Vec<Complex64> {
-            let mut out = vec![Complex64::default(); groups];
-            for (g, &grp) in self.group_of.iter().enumerate() {
-                out[grp] += table[r][g];
-            }
-            out
-        };
-        let (real, pairs): (Vec<usize>, Vec<usize>) =
-            (0..rec.decay.len()).partition(|&r| rec.real[r]);
-        let decay_re: Vec<f64> = real.iter().map(|&r| rec.decay[r].re).collect();
-        let now_re: Vec<f64> = real
-            .iter()
-            .flat_map(|&r| merged(&rec.now, r).into_iter().map(|z| z.re))
-            .collect();
-        let next_re: Vec<f64> = real
-            .iter()
-            .flat_map(|&r| merged(&rec.next, r).into_iter().map(|z| z.re))
-            .collect();
-        let out_re: Vec<f64> = (0..outputs)
-            .flat_map(|o| real.iter().map(move |&r| rec.output[o][r].re))
-            .collect();
-        let decay_c: Vec<Complex64> = pairs.iter().map(|&r| rec.decay[r]).collect();
-        let now_c: Vec<Complex64> = pairs.iter().flat_map(|&r| merged(&rec.now, r)).collect();
-        let next_c: Vec<Complex64> = pairs.iter().flat_map(|&r| merged(&rec.next, r)).collect();
-        let out_c: Vec<Complex64> = (0..outputs)
-            .flat_map(|o| pairs.iter().map(move |&r| rec.output[o][r]))
-            .collect();
-        let w = &self.parallel;
-        let np = w.poles.len();
-        let (nr, nc) = (real.len(), pairs.len());
-        let mut eta_re = vec![0.0f64; nr];
-        let mut eta_c = vec![Complex64::default(); nc];
-        let mut xi = vec![Complex64::default(); outputs * np];
-        let mut acc: Vec<MetricsAccumulator> = (0..outputs)
-            .map(|_| MetricsAccumulator::new(self.sample_rate_hz))
-            .collect();
-        let mut u_now = vec![0.0; groups];
-        let mut u_next = vec![0.0; groups];
-        let n = self.samples;
-        for k in 0..n {
-            for o in 0..outputs {
-                let mut a = 0.0;
-                for (c, e) in out_re[o * nr..(o + 1) * nr].iter().zip(&eta_re) {
-                    a += c * e;
-                }
-                for (c, e) in out_c[o * nc..(o + 1) * nc].iter().zip(&eta_c) {
-                    a += c.re * e.re - c.im * e.im;
-                }
-                let mut y = w.direct * a;
-                for (p, x) in xi[o * np..(o + 1) * np].iter_mut().enumerate() {
-                    let r = w.residues[p];
-                    y += r.re * x.re - r.im * x.im;
-                    *x = w.poles[p] * *x + a;
-                }
-                acc[o].push(y);
-            }
-            if k + 1 == n {
-                break;
-            }
-            for (g, s) in self.ground.signals.iter().enumerate() {
-                u_now[g] = s[k];
-                u_next[g] = s[k + 1];
-            }
-            for (i, e) in eta_re.iter_mut().enumerate() {
-                let mut v = decay_re[i] * *e;
-                for g in 0..groups {
-                    v += now_re[i * groups + g] * u_now[g] + next_re[i * groups + g] * u_next[g];
-                }
-                *e = v;
-            }
-            for (i, e) in eta_c.iter_mut().enumerate() {
-                let mut v = decay_c[i] * *e;
-                for g in 0..groups {
-                    v += now_c[i * groups + g] * u_now[g] + next_c[i * groups + g] * u_next[g];
-                }
-                *e = v;
-            }
-        }
-        acc.iter().map(|a| a.finish()).collect()
-    }
 }
 
 /// The part of a route evaluation that does not depend on the model's masses, links or cushion:
@@ -884,52 +723,17 @@ pub fn check_route(
 #[cfg(test)]
 mod tests {
     use super::*;
-    use crate::exposure::filter::sosfilt_in_place;
-
-    #[test]
-    fn the_parallel_form_is_the_cascade() {
-        for fs in [1000.0, 2000.0, 5000.0] {
-            let f = WeightingFilter::design(ChannelWeighting::Wk, fs, 0.45 * fs);
-            let w = ParallelWeighting::of(&f.sections);
-            assert_eq!(w.poles.len(), 4);
-            // An impulse and a noise-like input through both forms. The 0.4 Hz poles sit within
-            // 2π·0.4/fs of z = 1, where the partial fractions cancel towards DC, so the parallel
-            // form loses about two digits per decade of rate: measured 5e-13 (1 kHz), 2e-12
-            // (2 kHz) and 2e-11 (5 kHz) of the largest output; the test allows 1e-10.
-            let x: Vec<f64> = (0..20_000)
-                .map(|i| ((i as f64 * 0.731).sin() * 3.0).sin() + if i == 5 { 10.0 } else { 0.0 })
-                .collect();
-            let mut cascade = x.clone();
-            sosfilt_in_place(&f.sections, &mut cascade);
-            let mut xi = vec![Complex64::default(); w.poles.len()];
-            let scale = cascade.iter().fold(0.0f64, |m, v| m.max(v.abs()));
-            let mut worst = 0.0f64;
-            for (k, &a) in x.iter().enumerate() {
-                let mut y = w.direct * a;
-                for (p, s) in xi.iter_mut().enumerate() {
-                    y += (w.residues[p] * *s).re;
-                    *s = w.poles[p] * *s + a;
-                }
-                worst = worst.max((y - cascade[k]).abs() / scale);
-            }
-            eprintln!("{fs} Hz: worst difference {worst:.1e} of the largest output");
-            assert!(worst < 1e-10, "{fs} Hz: {worst}");
-        }
-    }
 
     // The lock-step kernel (`RouteSweep::evaluate_many`: Wk applied once to the shared ground,
-    // LANES cushions in lock-step) against the two paths it replaced: the single-cushion fused
-    // kernel with Wk in parallel form inside the loop (`evaluate_fused_weighting`), and the
-    // reference (integrator run, cascaded sections, stored-signal metrics). All three are the
-    // same discrete-time system — the FOH modal map followed by the bilinear Wk — so they differ
-    // by rounding only: swapping the two linear time-invariant stages of a single-input chain
-    // (ground → W → modes instead of ground → modes → W) is exact when both start from zero
-    // state, which they do because the ground starts at 0. Rounding enters through the modal
-    // sum's cancellation (the acceleration is a difference of modal terms about 10³ times larger
-    // at the seed model's slow real poles) and the parallel form's loss near DC (2e-12, see
-    // `the_parallel_form_is_the_cascade`): a few 1e-12 relative on the metrics; the tests allow
-    // 1e-9. And the batching: a cushion's values do not depend on the cushions beside it, nor on
-    // how many there are.
+    // LANES cushions in lock-step) against the reference (integrator run, cascaded sections,
+    // stored-signal metrics). Both are the same discrete-time system — the FOH modal map followed
+    // by the bilinear Wk — so they differ by rounding only: swapping the two linear time-invariant
+    // stages of a single-input chain (ground → W → modes instead of ground → modes → W) is exact
+    // when both start from zero state, which they do because the ground starts at 0. Rounding
+    // enters through the modal sum's cancellation (the acceleration is a difference of modal
+    // terms about 10³ times larger at the seed model's slow real poles): a few 1e-13 relative on
+    // the metrics; the tests allow 1e-9. And the batching: a cushion's values do not depend on
+    // the cushions beside it, nor on how many there are.
 
     fn route(text: &str) -> Route {
         Route::from_toml_str(text, "test route", |_| unreachable!("no file segments")).unwrap()
@@ -998,19 +802,17 @@ mod tests {
             "{real_modes:?}"
         );
         let many = sweep.evaluate_many(&list).unwrap();
-        let (mut to_fused, mut to_reference) = (0.0f64, 0.0f64);
+        let mut to_reference = 0.0f64;
         for (i, &(k, c)) in list.iter().enumerate() {
             // Alone (one lane), and in a batch that starts with it: the same bits.
             assert_eq!(sweep.evaluate(k, c).unwrap(), many[i], "cushion {i}");
-            let fused = sweep.evaluate_fused_weighting(k, c).unwrap();
-            to_fused = to_fused.max(worst(&many[i], &fused));
-            if i % 4 == 0 {
+            if i % 2 == 0 {
                 let reference = sweep.evaluate_reference(k, c).unwrap();
                 to_reference = to_reference.max(worst(&many[i], &reference));
             }
         }
-        eprintln!("lock-step against the fused kernel {to_fused:.1e}, against the reference {to_reference:.1e}");
-        assert!(to_fused < 1e-9 && to_reference < 1e-9);
+        eprintln!("lock-step against the reference {to_reference:.1e}");
+        assert!(to_reference < 1e-9);
         // Another batching of the same cushions (reversed, so every cushion has other neighbours and
         // the last batch is partial): the same bits.
         let reversed: Vec<(f64, f64)> = list.iter().rev().copied().collect();
@@ -1022,7 +824,7 @@ mod tests {
     }
 
     #[test]
-    fn lock_step_agrees_with_the_fused_kernel_and_the_reference() {
+    fn lock_step_agrees_with_the_reference() {
         // A mixed route: road, a curb drop, a threshold, gaps, at three speeds.
         let r = route(
             "[route]\ntrips_per_day = 3\nseed = 11\n\
