@@ -12,6 +12,8 @@ use cushionopt::study::optimize::place_catalog;
 
 fn main() -> Result<(), Error> {
     let model = Model::built_in("weerapong2021").expect("built in");
+    // The model with its own cushion, and the paper's cushions to place against the results.
+    let scenario = Scenario::new(model.clone(), Catalog::built_in(), None, &[])?;
     let comfort = ObjectiveQuestion {
         names: vec!["head-weighted".into()],
         band_hz: Setting::DEFAULT_BAND_HZ,
@@ -28,7 +30,7 @@ fn main() -> Result<(), Error> {
     };
 
     // 1. One objective, one constraint; the study keys values by the evaluator's names.
-    let best = optimize(&model, &comfort, &search)?;
+    let best = optimize(&scenario, &comfort, &search)?;
     let sag = best.evaluator.index_of("static-sag").expect("constrained");
     let d = &best.outcome.optimum;
     println!(
@@ -44,7 +46,7 @@ fn main() -> Result<(), Error> {
     // 2. The trade-off itself, with the paper's cushions placed against it.
     let both = comfort.with_names(&["head-weighted".into(), "static-sag".into()]);
     let front_study = optimize(
-        &model,
+        &scenario,
         &both,
         &SearchSpec {
             constraints: vec![],
@@ -60,8 +62,8 @@ fn main() -> Result<(), Error> {
         front[front.len() - 1].values[0],
         front[front.len() - 1].values[1] * 1e3
     );
-    let catalog = Catalog::built_in();
-    for p in place_catalog(&front_study, &catalog)? {
+    let catalog = &scenario.catalog;
+    for p in place_catalog(&scenario, &front_study)? {
         println!(
             "  {:<18} a_w {:.3} m/s², sag {:>5.2} mm{}",
             catalog.cushions[p.index].id,
@@ -77,12 +79,12 @@ fn main() -> Result<(), Error> {
 
     // 3. What-if: rear tyres half as stiff (a typed change, validated with the whole model).
     let softer = Scenario::new(
-        model.clone(),
-        catalog,
+        model,
+        scenario.catalog.clone(),
         None,
         &["rear-tires.stiffness=3000".to_string()],
     )?;
-    let soft = optimize(&softer.model, &comfort, &search)?.outcome.optimum;
+    let soft = optimize(&softer, &comfort, &search)?.outcome.optimum;
     println!(
         "with rear tyres at 3000 N/m: k2 = {:.0} N/m, c2 = {:.0} N*s/m, a_w head = {:.4} m/s² ({:+.2} %)",
         soft.stiffness_n_per_m,

@@ -28,7 +28,7 @@ fn main() -> Result<(), Error> {
         speed_m_s: parse_speed("1m/s")?,
         route: None,
     };
-    let study = rank(&scenario.model, &scenario.catalog, &question)?;
+    let study = rank(&scenario, &question)?;
     let (catalog, ranking) = (&scenario.catalog, &study.ranking);
     println!("rank  pareto  cushion                      a_w head (m/s²)  sag (mm)  price (EUR)");
     for r in ranking {
@@ -66,7 +66,7 @@ fn main() -> Result<(), Error> {
         ConstraintSpec::parse_for_catalog("static-sag<=15mm", &scenario.model, catalog)?,
         ConstraintSpec::on_column("price_eur", 300.0),
     ];
-    let limited = rank_constrained(&scenario.model, catalog, &question, &[], &limits)?;
+    let limited = rank_constrained(&scenario, &question, &[], &limits)?;
     println!("\nunder {}:", {
         let d: Vec<String> = limits.iter().map(|c| c.describe()).collect();
         d.join(", ")

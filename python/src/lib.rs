@@ -551,30 +551,17 @@ fn ranking_json(
 
 fn rank(r: &Request) -> cushionopt::error::Result<Answer> {
     let scenario = r.scenario()?;
-    scenario.refuse_cushion_changes("ranking a catalogue")?;
     let q = r.question()?;
     let question = q.question()?;
     let weights = q.weights(&question.names)?;
     let constraints = constraints_of(&q.constraints, &scenario.model, &scenario.catalog)?;
-    let study = study::rank::rank_constrained(
-        &scenario.model,
-        &scenario.catalog,
-        &question,
-        &weights,
-        &constraints,
-    )?;
+    let study = study::rank::rank_constrained(&scenario, &question, &weights, &constraints)?;
     let names: Vec<String> = study.objectives.iter().map(|o| o.name.clone()).collect();
     let robust = match robust_spec(r)? {
         None => Value::Null,
         Some(spec) => {
-            let rs = study::robust::robust_rank(
-                &scenario.model,
-                &scenario.catalog,
-                &question,
-                &weights,
-                &constraints,
-                &spec,
-            )?;
+            let rs =
+                study::robust::robust_rank(&scenario, &question, &weights, &constraints, &spec)?;
             robust_json(&rs, &scenario.catalog, &names)
         }
     };
@@ -622,11 +609,10 @@ fn design_json(study: &OptimizeStudy, names: &[String], d: &Design) -> Value {
 
 fn optimize(r: &Request) -> cushionopt::error::Result<Answer> {
     let scenario = r.scenario()?;
-    scenario.refuse_cushion_changes("optimising the cushion")?;
     let q = r.question()?;
     let question = q.question()?;
     let spec = search_spec(r, &scenario.model, q)?;
-    study::optimize::check_catalog(&spec, &scenario.catalog)?;
+    study::optimize::check_catalog(&scenario, &spec)?;
     let defaults = FrontOptions::default();
     let front = FrontSpec {
         options: FrontOptions {
@@ -640,10 +626,10 @@ fn optimize(r: &Request) -> cushionopt::error::Result<Answer> {
         },
         weights: q.weights(&question.names)?,
     };
-    let study = study::optimize::optimize_with_front(&scenario.model, &question, &spec, &front)?;
+    let study = study::optimize::optimize_with_front(&scenario, &question, &spec, &front)?;
     let infos = study::objective_infos(&study.evaluator);
     let names: Vec<String> = infos.iter().map(|o| o.name.clone()).collect();
-    let placements = place_catalog(&study, &scenario.catalog)?;
+    let placements = place_catalog(&scenario, &study)?;
     let o = &study.outcome;
     let front_json: Vec<Value> = o
         .front

@@ -114,8 +114,9 @@ fn task(
                 questions.len()
             )))
         })?;
-        let constraints = crate::constraints_of(&question.constraints, &scenario.model, &catalog)?;
-        let study = rank_constrained(&scenario.model, &catalog, q, &weights, &constraints)?;
+        let constraints =
+            crate::constraints_of(&question.constraints, &scenario.model, &scenario.catalog)?;
+        let study = rank_constrained(&scenario, q, &weights, &constraints)?;
         // The first ranked cushion, when it meets every limit; -1 when none does.
         let first = study
             .ranking
@@ -129,7 +130,7 @@ fn task(
                 samples: a.samples,
                 seed: a.people.seed[i],
             };
-            let r = robust_rank(&scenario.model, &catalog, q, &weights, &constraints, &spec)?;
+            let r = robust_rank(&scenario, q, &weights, &constraints, &spec)?;
             for c in &r.cushions {
                 // p_best is a count over the samples: the count comes back exactly.
                 wins.push((c.p_best * a.samples as f64).round());

@@ -323,10 +323,11 @@ impl ModelArgs {
 /// ([`cushionopt::study::plausibility::route_warnings`]), and returns each warning as one line
 /// (`message; fix: hint`) for the command's own output ([`with_warnings`]).
 pub fn route_warnings(
-    model: &Model,
+    scenario: &Scenario,
     question: &cushionopt::study::ObjectiveQuestion,
 ) -> Vec<String> {
-    let warnings = cushionopt::study::plausibility::route_warnings(model, question.route.as_ref());
+    let warnings =
+        cushionopt::study::plausibility::route_warnings(scenario, question.route.as_ref());
     print_warnings(&warnings);
     warnings
         .iter()

@@ -15,7 +15,7 @@ use cushionopt::study::optimize::{
     nearest_feasible, optimize_observed, place_catalog, ConstraintSpec, FrontSpec, OptimizeStudy,
     Placement, SearchSpec,
 };
-use cushionopt::study::{objective_infos, SettingSummary};
+use cushionopt::study::{objective_infos, Scenario, SettingSummary};
 use cushionopt::units::{parse_quantity_with_unit, QuantityKind};
 use serde_json::{json, Map, Value};
 
@@ -188,26 +188,26 @@ impl SearchArgs {
     }
 }
 
-/// Runs the optimisation for a model (with its reference cushion).
-/// Optimises; with `placed`, the catalogue to be placed against the result is checked first
+/// Runs the optimisation for a scenario (its model with its reference cushion). With `placed`,
+/// the scenario's catalogue, to be placed against the result, is checked first
 /// ([`cushionopt::study::optimize::check_catalog`]), before the search's work.
 pub fn optimise(
-    model: &Model,
+    scenario: &Scenario,
     objectives: &ObjectiveArgs,
     search: &SearchArgs,
-    placed: Option<&Catalog>,
+    placed: bool,
 ) -> Result<OptimizeStudy, CliError> {
-    let spec = search.spec(model)?;
-    if let Some(catalog) = placed {
-        cushionopt::study::optimize::check_catalog(&spec, catalog)?;
+    let spec = search.spec(&scenario.model)?;
+    if placed {
+        cushionopt::study::optimize::check_catalog(scenario, &spec)?;
     }
     let question = objectives.question()?;
     // Said on stderr here; `run` puts them in its output too.
-    super::route_warnings(model, &question);
+    super::route_warnings(scenario, &question);
     let front = search.front_spec(objectives, &question.names)?;
     let progress = super::progress::Terminal::stderr();
     Ok(optimize_observed(
-        model, &question, &spec, &front, &progress,
+        scenario, &question, &spec, &front, &progress,
     )?)
 }
 
@@ -223,13 +223,7 @@ pub fn run(a: &OptimizeArgs) -> Result<String, CliError> {
         ..a.search.clone()
     };
     let scenario = merged.model.scenario()?;
-    scenario.refuse_cushion_changes("optimising the cushion")?;
-    let result = optimise(
-        &scenario.model,
-        &merged.objectives,
-        &search,
-        Some(&scenario.catalog),
-    )?;
+    let result = optimise(&scenario, &merged.objectives, &search, true)?;
     let infos = objective_infos(&result.evaluator);
     let mut inputs = envelope::scenario_inputs(&merged.model, &scenario);
     envelope::question_inputs(
@@ -242,7 +236,7 @@ pub fn run(a: &OptimizeArgs) -> Result<String, CliError> {
     inputs.insert("damping_bounds".into(), json!(search.damping));
     inputs.insert("constraints".into(), json!(search.constraints));
     let warnings: Vec<String> = cushionopt::study::plausibility::route_warnings(
-        &scenario.model,
+        &scenario,
         result.evaluator.route.as_ref().map(|r| &r.route),
     )
     .iter()
@@ -250,7 +244,7 @@ pub fn run(a: &OptimizeArgs) -> Result<String, CliError> {
     .collect();
     let text = render(
         &result,
-        &scenario.catalog,
+        &scenario,
         a,
         inputs,
         &super::rank_cmd::changes_line(&merged.model.set),
@@ -470,7 +464,7 @@ fn catalog_table(result: &OptimizeStudy, catalog: &Catalog, placements: &[Placem
 /// table format both tables, with the lines that explain them.
 pub fn render(
     result: &OptimizeStudy,
-    catalog: &Catalog,
+    scenario: &Scenario,
     a: &OptimizeArgs,
     inputs: Map<String, Value>,
     changes: &str,
@@ -479,7 +473,8 @@ pub fn render(
     let all_names = result.evaluator.names();
     let m = result.minimised;
     let minimised = &all_names[..m];
-    let placements = place_catalog(result, catalog)?;
+    let placements = place_catalog(scenario, result)?;
+    let catalog = &scenario.catalog;
     let nearest = nearest_feasible(&placements).map(|p| catalog.cushions[p.index].id.clone());
     let limited = !result.constraints.is_empty();
     let b = &result.bounds;

@@ -233,8 +233,7 @@ pub fn run(a: &PlotArgs) -> Result<String, CliError> {
             let constraints =
                 super::rank_cmd::parse_constraints(&a.search.constraints, model, &loaded.catalog)?;
             let weights = a.objectives.weights(&question.names)?;
-            let study =
-                rank_constrained(model, &loaded.catalog, &question, &weights, &constraints)?;
+            let study = rank_constrained(&loaded, &question, &weights, &constraints)?;
             figures::ranking(
                 &study.evaluator,
                 &loaded.catalog,
@@ -250,10 +249,10 @@ pub fn run(a: &PlotArgs) -> Result<String, CliError> {
                     .into());
             }
             let result = optimise(
-                model,
+                &loaded,
                 &a.objectives.or_default(&FRONT_DEFAULT),
                 &a.search,
-                None,
+                false,
             )?;
             if result.minimised >= 3 {
                 figures::front_projections(

@@ -116,23 +116,15 @@ pub fn run(a: &RankArgs) -> Result<String, CliError> {
         &super::objective_args::DEFAULT_OBJECTIVES,
     )?;
     let scenario = merged.model.scenario()?;
-    scenario.refuse_cushion_changes("ranking a catalogue")?;
     let question = merged.objectives.question()?;
-    let warnings = super::route_warnings(&scenario.model, &question);
+    let warnings = super::route_warnings(&scenario, &question);
     let weights = merged.objectives.weights(&question.names)?;
     let robust_spec = a.robust.spec()?;
     let constraints = parse_constraints(&merged.constraints, &scenario.model, &scenario.catalog)?;
-    let study = rank_constrained(
-        &scenario.model,
-        &scenario.catalog,
-        &question,
-        &weights,
-        &constraints,
-    )?;
+    let study = rank_constrained(&scenario, &question, &weights, &constraints)?;
     let robust = match robust_spec {
         Some(spec) => Some(robust_rank_observed(
-            &scenario.model,
-            &scenario.catalog,
+            &scenario,
             &question,
             &weights,
             &constraints,

@@ -76,10 +76,9 @@ pub fn html(a: &ReportArgs, command: &str) -> Result<String, CliError> {
     )?;
     let robust = a.robust.spec()?;
     let scenario = merged.model.scenario()?;
-    scenario.refuse_cushion_changes("ranking and optimising the cushion")?;
     let objectives = merged.objectives.or_default(&REPORT_DEFAULT_OBJECTIVES);
     let question = objectives.question()?;
-    super::route_warnings(&scenario.model, &question);
+    super::route_warnings(&scenario, &question);
     // Limits on objectives or catalogue columns rank the catalogue; those on objectives also
     // bound the optimum and the front.
     let constraints = super::rank_cmd::parse_constraints(

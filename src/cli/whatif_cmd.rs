@@ -72,7 +72,7 @@ fn compare(a: &WhatifArgs) -> Result<String, CliError> {
     let scenario = a.model.scenario()?;
     let catalog = &scenario.catalog;
     let question = a.objectives.question()?;
-    super::route_warnings(&scenario.model, &question);
+    super::route_warnings(&scenario, &question);
     let search = a.search.spec(&scenario.model)?;
     let study = whatif::compare(&scenario, &question, &search)?;
     let (base, what) = (&study.baseline, &study.whatif);
@@ -222,7 +222,7 @@ fn sweep(a: &WhatifArgs, spec: &str) -> Result<String, CliError> {
         })
         .collect();
     let question = a.objectives.question()?;
-    super::route_warnings(&scenario.model, &question);
+    super::route_warnings(&scenario, &question);
     match a.format.format {
         Format::Json => {
             let body = json!({
@@ -297,7 +297,7 @@ pub fn body_mass_study(
     };
     let sweep = whatif::BodyMassSweep::parse(spec, scaling)?;
     let question = objectives.question()?;
-    super::route_warnings(&scenario.model, &question);
+    super::route_warnings(&scenario, &question);
     let weights = objectives.weights(&question.names)?;
     let study = whatif::sweep_body_mass(&scenario, &question, &weights, &sweep)?;
     Ok((study, scenario))

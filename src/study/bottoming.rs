@@ -8,11 +8,9 @@
 //! before, so the response computed beyond that instant is not the chair's, and the tissue under
 //! the pelvis takes the impact. The margin is what the objective `bottoming-margin` measures.
 
-use crate::design::catalog::Catalog;
 use crate::error::Result;
-use crate::model::Model;
 use crate::objective::route::RouteSweep;
-use crate::study::ObjectiveQuestion;
+use crate::study::{ObjectiveQuestion, Scenario};
 use rayon::prelude::*;
 
 /// One cushion's compression over the route.
@@ -40,13 +38,13 @@ impl CushionBottoming {
     }
 }
 
-/// Every cushion of `catalog`'s peak compression over the question's route (None without a
-/// route), in the catalogue's order.
+/// Every cushion of the scenario's catalogue's peak compression on its model over the
+/// question's route (None without a route), in the catalogue's order.
 pub fn catalog_compression(
-    model: &Model,
-    catalog: &Catalog,
+    scenario: &Scenario,
     question: &ObjectiveQuestion,
 ) -> Result<Option<Vec<CushionBottoming>>> {
+    let (model, catalog) = (&scenario.model, &scenario.catalog);
     let Some(route) = &question.route else {
         return Ok(None);
     };

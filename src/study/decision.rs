@@ -36,9 +36,9 @@ use crate::design::constraint::{ConstraintSpec, Limited};
 use crate::design::rank::RankedCushion;
 use crate::error::{Location, Result};
 use crate::exposure::daily::{B1_ZONE_M_S2, B2_ZONE_VDV, EU_A8_M_S2, EU_VDV};
-use crate::model::Model;
 use crate::objective::Evaluator;
 use crate::study::robust::RobustStudy;
+use crate::study::Scenario;
 
 /// The relative distance to a limit within which a cushion is called borderline when no ranking
 /// under uncertainty was run. Assumption: a catalogue's stiffness is a nominal value, and a
@@ -49,11 +49,9 @@ pub const BORDERLINE_RELATIVE: f64 = 0.10;
 
 /// What the decision is computed from.
 pub struct DecisionRequest<'a> {
-    /// The model the ranking was computed on (for the plausibility of cushions and the paper's
-    /// reference cushions).
-    pub model: &'a Model,
-    /// The catalogue ranked.
-    pub catalog: &'a Catalog,
+    /// The scenario ranked: its model (for the plausibility of cushions and the paper's
+    /// reference cushions) and its catalogue.
+    pub scenario: &'a Scenario,
     /// Where the catalogue comes from, for people (`clinic.csv`, `built-in catalogue`).
     pub catalog_source: &'a str,
     /// The evaluator of the ranking (its objectives, setting and route).
@@ -465,10 +463,12 @@ fn paper_ranges(evaluator: &Evaluator) -> Vec<Option<(f64, f64)>> {
     }
 }
 
-/// Catalogue cushions outside what a real cushion can be, with the reason in words.
-pub fn implausible(model: &Model, catalog: &Catalog) -> Result<Vec<(usize, String)>> {
+/// The scenario's catalogue cushions outside what a real cushion can be, with the reason in
+/// words and the sag each would have on the scenario's model.
+pub fn implausible(scenario: &Scenario) -> Result<Vec<(usize, String)>> {
     use crate::model::system::System;
     use crate::response::cushion_sweep::CushionSweep;
+    let (model, catalog) = (&scenario.model, &scenario.catalog);
     let sweep = CushionSweep::new(&System::assemble(model), &[], &[])?;
     Ok(catalog
         .cushions
@@ -520,11 +520,11 @@ fn seat_reference(
     let s = &r.evaluator.setting;
     let setting =
         crate::objective::Setting::new(s.fmin_hz, s.fmax_hz, s.surface.clone(), s.speed_m_s)?;
-    let seat = crate::objective::objective_by_name("seat-weighted", r.model)?;
+    let seat = crate::objective::objective_by_name("seat-weighted", &r.scenario.model)?;
     let unit = seat.unit();
-    let evaluator = Evaluator::new(r.model, setting, vec![seat])?;
+    let evaluator = Evaluator::new(&r.scenario.model, setting, vec![seat])?;
     let cushion = |i: usize| {
-        let c = &r.catalog.cushions[i];
+        let c = &r.scenario.catalog.cushions[i];
         (c.stiffness_n_per_m, c.damping_n_s_per_m)
     };
     // Every ranked cushion: the candidates, the current cushion and those a limit leaves out
@@ -562,7 +562,7 @@ fn seat_reference(
         (
             format!(
                 "{pct} % more {words} than the best in stock ({})",
-                r.catalog.cushions[best].name
+                r.scenario.catalog.cushions[best].name
             ),
             format!("{pct} % more"),
         )
@@ -582,7 +582,7 @@ fn seat_reference(
             let v = value_of(c.cushion);
             (show_value(unit, v), band_words("seat-weighted", v))
         }),
-        best_name: r.catalog.cushions[best].name.clone(),
+        best_name: r.scenario.catalog.cushions[best].name.clone(),
         best: show_value(unit, best_value),
         against_best,
         against_best_short,
@@ -599,9 +599,9 @@ pub fn decide(r: &DecisionRequest) -> Result<Decision> {
     let ev = r.evaluator;
     let names = ev.names();
     let objectives = &ev.objectives;
-    let n = r.catalog.cushions.len();
-    let name_of = |i: usize| r.catalog.cushions[i].name.clone();
-    let bad = implausible(r.model, r.catalog)?;
+    let n = r.scenario.catalog.cushions.len();
+    let name_of = |i: usize| r.scenario.catalog.cushions[i].name.clone();
+    let bad = implausible(r.scenario)?;
     let is_bad = |i: usize| bad.iter().any(|(j, _)| *j == i);
 
     // The candidates: feasible and plausible, in the ranking's order.
@@ -644,14 +644,14 @@ pub fn decide(r: &DecisionRequest) -> Result<Decision> {
         })
         .collect();
     for w in
-        crate::study::plausibility::route_warnings(r.model, ev.route.as_ref().map(|s| &s.route))
+        crate::study::plausibility::route_warnings(r.scenario, ev.route.as_ref().map(|s| &s.route))
     {
         warnings.push(format!("{}. Fix: {}.", capitalise(&w.message), w.hint));
     }
 
     let title = match &r.client {
         Some(c) => format!("Cushion decision for client {}", c.id),
-        None => format!("Cushion decision: {}", r.model.name()),
+        None => format!("Cushion decision: {}", r.scenario.model.name()),
     };
     let scope = "This report judges vibration only: how the chair and body shake over the ground, and how far the cushion sags. \
                  It does not judge pressure, posture, skin protection, transfers or the fit of the cushion; those need the clinic's own assessment."

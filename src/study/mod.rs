@@ -146,7 +146,8 @@ impl Scenario {
     /// cushion its own values: ranking a catalogue, optimising the cushion, a what-if of the
     /// ranking and the optimum. There the change would be overridden by each cushion's values
     /// and the answer would be the same as without it, while saying it was made. `study`
-    /// names the study in the message (`ranking a catalogue`). One cushion's response with
+    /// names the study in the message (`ranking a catalogue`). Each such study calls it
+    /// itself, before its work, so every front end says the same. One cushion's response with
     /// other values (frf, simulate, modes) and a sweep of the cushion's value take the change.
     pub fn refuse_cushion_changes(&self, study: &str) -> Result<()> {
         let cushion = self.base.link_index("cushion");

@@ -2,8 +2,7 @@
 //! for several, under constraints; and where a catalogue's cushions stand against it.
 
 use super::progress::{Counter, Progress, Silent, Stage};
-use super::ObjectiveQuestion;
-use crate::design::catalog::Catalog;
+use super::{ObjectiveQuestion, Scenario};
 use crate::design::compromise::{compromise, knee, Compromise, Knee};
 use crate::design::constraint::{check, Feasibility, Limited};
 use crate::design::optimize::{
@@ -135,29 +134,48 @@ pub struct FrontSpec {
     pub weights: Vec<f64>,
 }
 
-/// Optimises the cushion of `model` (whose own cushion is the sweep's reference) for the
-/// question's objectives within the search's bounds and constraints.
+/// What an optimisation of the cushion is called where it refuses a change of the cushion's
+/// own values ([`Scenario::refuse_cushion_changes`]).
+pub(crate) const OPTIMISING: &str = "optimising the cushion";
+
+/// Optimises the cushion of the scenario's model (whose own cushion is the sweep's reference)
+/// for the question's objectives within the search's bounds and constraints. Refuses a what-if
+/// change of the cushion's own stiffness or damping ([`Scenario::refuse_cushion_changes`]): the
+/// search gives every design its own.
 pub fn optimize(
-    model: &Model,
+    scenario: &Scenario,
     question: &ObjectiveQuestion,
     search: &SearchSpec,
 ) -> Result<OptimizeStudy> {
-    optimize_with_front(model, question, search, &FrontSpec::default())
+    optimize_with_front(scenario, question, search, &FrontSpec::default())
 }
 
 /// [`optimize`] with the front's refinement and compromise weights given.
 pub fn optimize_with_front(
-    model: &Model,
+    scenario: &Scenario,
     question: &ObjectiveQuestion,
     search: &SearchSpec,
     front: &FrontSpec,
 ) -> Result<OptimizeStudy> {
-    optimize_observed(model, question, search, front, &Silent)
+    optimize_observed(scenario, question, search, front, &Silent)
 }
 
 /// [`optimize_with_front`] telling `progress` of every evaluation of the model (every route
 /// simulation, with a route objective).
 pub fn optimize_observed(
+    scenario: &Scenario,
+    question: &ObjectiveQuestion,
+    search: &SearchSpec,
+    front: &FrontSpec,
+    progress: &dyn Progress,
+) -> Result<OptimizeStudy> {
+    scenario.refuse_cushion_changes(OPTIMISING)?;
+    optimize_model(&scenario.model, question, search, front, progress)
+}
+
+/// [`optimize_observed`] on a model of the library's own making (a what-if's baseline), without
+/// the refusal: the caller has refused what its study must.
+pub(crate) fn optimize_model(
     model: &Model,
     question: &ObjectiveQuestion,
     search: &SearchSpec,
@@ -460,21 +478,23 @@ impl OptimizeStudy {
     }
 }
 
-/// Refuses, before any search, a catalogue that [`place_catalog`] could not place against the
-/// result of `search`: under a limit on the bottoming margin every cushion placed needs its
-/// thickness ([`crate::design::rank::check_thickness`]). A front end calls it first, so that the
-/// refusal does not come after the search's work.
-pub fn check_catalog(search: &SearchSpec, catalog: &Catalog) -> Result<()> {
+/// Refuses, before any search, a scenario's catalogue that [`place_catalog`] could not place
+/// against the result of `search`: under a limit on the bottoming margin every cushion placed
+/// needs its thickness ([`crate::design::rank::check_thickness`]). A front end calls it first,
+/// so that the refusal does not come after the search's work.
+pub fn check_catalog(scenario: &Scenario, search: &SearchSpec) -> Result<()> {
     let needed = search
         .constraints
         .iter()
         .any(|c| c.name == crate::objective::BOTTOMING_MARGIN);
-    crate::design::rank::check_thickness_if(needed, catalog)
+    crate::design::rank::check_thickness_if(needed, &scenario.catalog)
 }
 
-/// Places every cushion of the catalogue against the study's optimum or front. Each cushion
-/// brings its own thickness for the bottoming margin (a cushion without one is refused, named).
-pub fn place_catalog(study: &OptimizeStudy, catalog: &Catalog) -> Result<Vec<Placement>> {
+/// Places every cushion of the scenario's catalogue against the optimum or front of `study`
+/// (an optimisation of that scenario, [`optimize`]). Each cushion brings its own thickness for
+/// the bottoming margin (a cushion without one is refused, named).
+pub fn place_catalog(scenario: &Scenario, study: &OptimizeStudy) -> Result<Vec<Placement>> {
+    let catalog = &scenario.catalog;
     crate::design::rank::check_thickness(&study.evaluator, catalog)?;
     let m = study.minimised;
     let front = &study.outcome.front;

@@ -1,6 +1,6 @@
 //! The paper's claims beside what the model computes, evaluated live (for the report).
 //! docs/validation.md discusses each row at length; this module recomputes the numbers so that
-//! a report made with another catalogue or a what-if says honestly where it departs.
+//! a report on another model or a what-if says honestly where it departs.
 
 use crate::design::catalog::Catalog;
 use crate::error::Result;
@@ -8,6 +8,7 @@ use crate::model::system::System;
 use crate::model::Model;
 use crate::response::frf::{self, Excitation, Method, Spacing};
 use crate::response::modal::{self, ModalExpansion};
+use crate::study::Scenario;
 
 /// One claim of Weerapong et al. (2021) and what cushionopt computes for it.
 #[derive(Debug, Clone, PartialEq)]
@@ -37,8 +38,14 @@ fn peak(model: &Model, output: usize, fmin: f64, fmax: f64) -> Result<(f64, f64)
     )
 }
 
-/// The comparison rows; None when the model lacks the paper's masses (head, pelvis, chassis).
-pub fn paper_comparison(model: &Model, catalog: &Catalog) -> Result<Option<Vec<ClaimRow>>> {
+/// The comparison rows on the scenario's model; None when it lacks the paper's masses (head,
+/// pelvis, chassis). The paper's claims are about its own seven cushions: they are compared on
+/// those ([`Catalog::built_in`]) whatever the scenario's catalogue, so that a clinic's
+/// catalogue never reads "differs" about cushions the paper did not test. The rows of one
+/// cushion (the head-to-pelvis ratio, the modes, the phase) are of the scenario's own.
+pub fn paper_comparison(scenario: &Scenario) -> Result<Option<Vec<ClaimRow>>> {
+    let model = &scenario.model;
+    let catalog = &Catalog::built_in();
     let (Some(head), Some(pelvis), Some(chassis)) = (
         model.mass_index("head"),
         model.mass_index("pelvis"),

@@ -116,14 +116,19 @@ pub fn change_warnings(scenario: &super::Scenario) -> Vec<Warning> {
     out
 }
 
-/// A warning when a route's legs hold steps, bumps, gaps or measured profiles and the model has
-/// no wheels: every ground link then rides the profile as a point, so a curb is an ideal jump
-/// of the ground under the whole chair at once, and VDV and MTVV (which weigh peaks to the
-/// fourth power) come out several times those of a chair rolling over it on wheels (the example
-/// route's seat-vdv-daily is about 4× the wheeled model's for the same cushion). Empty when the
-/// model has wheels or the route has only flat and ISO 8608 legs.
-pub fn route_warnings(model: &Model, route: Option<&crate::load::route::Route>) -> Vec<Warning> {
+/// A warning when a route's legs hold steps, bumps, gaps or measured profiles and the
+/// scenario's model has no wheels: every ground link then rides the profile as a point, so a
+/// curb is an ideal jump of the ground under the whole chair at once, and VDV and MTVV (which
+/// weigh peaks to the fourth power) come out several times those of a chair rolling over it on
+/// wheels (the example route's seat-vdv-daily is about 4× the wheeled model's for the same
+/// cushion). Empty when the scenario's model has wheels or the route has only flat and ISO
+/// 8608 legs.
+pub fn route_warnings(
+    scenario: &super::Scenario,
+    route: Option<&crate::load::route::Route>,
+) -> Vec<Warning> {
     use crate::load::profile::Segment;
+    let model = &scenario.model;
     let Some(route) = route else {
         return Vec::new();
     };

@@ -2,7 +2,7 @@
 //! optionally under limits ([`rank_constrained`]: feasible cushions first, each infeasible one
 //! with the limits it breaks).
 
-use super::{objective_infos, ObjectiveInfo, ObjectiveQuestion, SettingSummary};
+use super::{objective_infos, ObjectiveInfo, ObjectiveQuestion, Scenario, SettingSummary};
 use crate::design::catalog::Catalog;
 use crate::design::constraint::{check, ConstraintSpec, Limited};
 use crate::design::rank::{best_on, evaluate_catalog, rank_values, RankedCushion};
@@ -54,20 +54,25 @@ pub fn catalog_work(
     }
 }
 
-/// Ranks every cushion of `catalog` on `model` (whose own cushion is only the reference of the
-/// rank-one sweep) by the question's objectives, with equal compromise weights.
-pub fn rank(model: &Model, catalog: &Catalog, question: &ObjectiveQuestion) -> Result<RankStudy> {
-    rank_weighted(model, catalog, question, &[])
+/// What a ranking of the catalogue is called where it refuses a change of the cushion's own
+/// values ([`Scenario::refuse_cushion_changes`]).
+pub(crate) const RANKING: &str = "ranking a catalogue";
+
+/// Ranks every cushion of the scenario's catalogue on its model (whose own cushion is only the
+/// reference of the rank-one sweep) by the question's objectives, with equal compromise
+/// weights. Refuses a what-if change of the cushion's own stiffness or damping
+/// ([`Scenario::refuse_cushion_changes`]): each cushion brings its own.
+pub fn rank(scenario: &Scenario, question: &ObjectiveQuestion) -> Result<RankStudy> {
+    rank_weighted(scenario, question, &[])
 }
 
 /// [`rank`] with compromise weights, one per objective (empty for 1 each).
 pub fn rank_weighted(
-    model: &Model,
-    catalog: &Catalog,
+    scenario: &Scenario,
     question: &ObjectiveQuestion,
     weights: &[f64],
 ) -> Result<RankStudy> {
-    rank_constrained(model, catalog, question, weights, &[])
+    rank_constrained(scenario, question, weights, &[])
 }
 
 /// [`rank_weighted`] under limits: each constraint on an objective (any, ranked or not) or on
@@ -76,6 +81,25 @@ pub fn rank_weighted(
 /// with the limits it breaks ([`RankedCushion::feasibility`]). Errors when a constraint names
 /// neither an objective nor a column, or a cushion has no number in a limited column.
 pub fn rank_constrained(
+    scenario: &Scenario,
+    question: &ObjectiveQuestion,
+    weights: &[f64],
+    constraints: &[ConstraintSpec],
+) -> Result<RankStudy> {
+    scenario.refuse_cushion_changes(RANKING)?;
+    rank_model(
+        &scenario.model,
+        &scenario.catalog,
+        question,
+        weights,
+        constraints,
+    )
+}
+
+/// [`rank_constrained`] of `catalog` on a model of the library's own making (a what-if's
+/// baseline, a swept value, a sample of a robust ranking), without the refusal: the caller
+/// has refused what its study must, or takes the change (a sweep of the cushion's value).
+pub(crate) fn rank_model(
     model: &Model,
     catalog: &Catalog,
     question: &ObjectiveQuestion,

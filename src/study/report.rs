@@ -152,17 +152,24 @@ pub fn best_indices(ranking: &[RankedCushion], top: usize) -> Vec<usize> {
     idx
 }
 
-/// Computes everything a report shows.
+/// What a report is called where it refuses a change of the cushion's own values
+/// ([`Scenario::refuse_cushion_changes`]).
+pub(crate) const REPORTING: &str = "ranking and optimising the cushion";
+
+/// Computes everything a report shows. Refuses a what-if change of the cushion's own stiffness
+/// or damping ([`Scenario::refuse_cushion_changes`]), before any work: the ranking and the
+/// optimum give every cushion its own.
 pub fn report(r: &ReportRequest) -> Result<ReportData> {
     let scenario = r.scenario;
+    scenario.refuse_cushion_changes(REPORTING)?;
     let model = &scenario.model;
     let catalog = &scenario.catalog;
     let names = &r.question.names;
-    let ranked = rank_constrained(model, catalog, r.question, r.weights, r.constraints)?;
+    let ranked = rank_constrained(scenario, r.question, r.weights, r.constraints)?;
 
     // The optimum of the first objective, and the front of the first two.
     let optimum = optimize_observed(
-        model,
+        scenario,
         &r.question.with_names(&names[..1]),
         r.search,
         &FrontSpec::default(),
@@ -170,7 +177,7 @@ pub fn report(r: &ReportRequest) -> Result<ReportData> {
     )?;
     let front = if names.len() >= 2 {
         Some(optimize_observed(
-            model,
+            scenario,
             &r.question.with_names(&names[..2]),
             r.search,
             r.front,
@@ -211,14 +218,12 @@ pub fn report(r: &ReportRequest) -> Result<ReportData> {
         None => (None, None),
     };
 
-    // The paper's claims are about its own seven cushions: compared on them whatever catalogue
-    // the report ranks, so a clinic's catalogue never reads "differs" about cushions the paper
-    // did not test.
-    let validation = paper_comparison(model, &Catalog::built_in())?;
+    // The paper's claims are compared on its own seven cushions, whatever catalogue the report
+    // ranks.
+    let validation = paper_comparison(scenario)?;
     let robust = match &r.robust {
         Some(spec) => Some(robust_rank_observed(
-            model,
-            catalog,
+            scenario,
             r.question,
             r.weights,
             r.constraints,
@@ -228,8 +233,7 @@ pub fn report(r: &ReportRequest) -> Result<ReportData> {
         None => None,
     };
     let decision = decide(&DecisionRequest {
-        model,
-        catalog,
+        scenario,
         catalog_source: r.catalog_source,
         evaluator: &ranked.evaluator,
         ranking: &ranked.ranking,
@@ -255,7 +259,7 @@ pub fn report(r: &ReportRequest) -> Result<ReportData> {
         changes: r.changes_text.to_vec(),
         catalog: catalog.clone(),
         catalog_source: r.catalog_source.to_string(),
-        bottoming: catalog_compression(model, catalog, r.question)?,
+        bottoming: catalog_compression(scenario, r.question)?,
         evaluator: ranked.evaluator,
         ranking: ranked.ranking,
         constraints: r.constraints.to_vec(),

@@ -22,7 +22,7 @@
 //! results are gathered in sample order, so they do
 //! not depend on the number of threads.
 
-use super::ObjectiveQuestion;
+use super::{ObjectiveQuestion, Scenario};
 use crate::design::catalog::Catalog;
 use crate::design::constraint::ConstraintSpec;
 use crate::error::{Input, InputError, Location, Result};
@@ -344,19 +344,19 @@ fn sample(
     Ok((model, catalog))
 }
 
-/// Ranks `catalog` on `model` in `spec.samples` random samples (module docs), with the
-/// compromise `weights` and the `constraints` of [`super::rank::rank_constrained`].
+/// Ranks the scenario's catalogue on its model in `spec.samples` random samples (module docs),
+/// with the compromise `weights` and the `constraints` of [`super::rank::rank_constrained`].
+/// Refuses a what-if change of the cushion's own stiffness or damping, as the ranking does
+/// ([`Scenario::refuse_cushion_changes`]).
 pub fn robust_rank(
-    model: &Model,
-    catalog: &Catalog,
+    scenario: &Scenario,
     question: &ObjectiveQuestion,
     weights: &[f64],
     constraints: &[ConstraintSpec],
     spec: &RobustSpec,
 ) -> Result<RobustStudy> {
     robust_rank_observed(
-        model,
-        catalog,
+        scenario,
         question,
         weights,
         constraints,
@@ -368,14 +368,15 @@ pub fn robust_rank(
 /// [`robust_rank`] telling `progress` of each sample ranked (its catalogue's evaluations at
 /// once: `done` and `total` count cushions × samples).
 pub fn robust_rank_observed(
-    model: &Model,
-    catalog: &Catalog,
+    scenario: &Scenario,
     question: &ObjectiveQuestion,
     weights: &[f64],
     constraints: &[ConstraintSpec],
     spec: &RobustSpec,
     progress: &dyn super::progress::Progress,
 ) -> Result<RobustStudy> {
+    scenario.refuse_cushion_changes(super::rank::RANKING)?;
+    let (model, catalog) = (&scenario.model, &scenario.catalog);
     spec.check()?;
     let evaluator = question.evaluator(model)?;
     crate::work::check_work(
@@ -406,8 +407,7 @@ pub fn robust_rank_observed(
         .into_par_iter()
         .map(|s| -> Result<Outcome> {
             let (m, c) = sample(model, catalog, spec, s)?;
-            let ranking =
-                super::rank::rank_constrained(&m, &c, question, weights, constraints)?.ranking;
+            let ranking = super::rank::rank_model(&m, &c, question, weights, constraints)?.ranking;
             counter.add(per_sample);
             let mut values = vec![Vec::new(); c.cushions.len()];
             let mut feasible = vec![false; c.cushions.len()];

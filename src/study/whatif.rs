@@ -1,8 +1,9 @@
 //! What changes with the chair or the occupant: the same question on the baseline and on a
 //! changed model, side by side, or objectives over one parameter swept through a range.
 
-use super::optimize::{optimize, OptimizeStudy, SearchSpec};
-use super::rank::{rank, RankStudy};
+use super::optimize::{optimize_model, FrontSpec, OptimizeStudy, SearchSpec};
+use super::progress::Silent;
+use super::rank::{rank_model, RankStudy};
 use super::{ObjectiveQuestion, Scenario};
 use crate::error::{Error, Input, InputError, Location, Result};
 use crate::model::{Change, Parameter};
@@ -32,10 +33,10 @@ fn side(
     question: &ObjectiveQuestion,
     search: &SearchSpec,
 ) -> Result<Side> {
-    let ranking = rank(model, &scenario.catalog, question)?;
+    let ranking = rank_model(model, &scenario.catalog, question, &[], &[])?;
     // The optimum shift is asked of the first objective alone.
     let first = question.with_names(&question.names[..1]);
-    let optimum = optimize(model, &first, search)?;
+    let optimum = optimize_model(model, &first, search, &FrontSpec::default(), &Silent)?;
     Ok(Side { ranking, optimum })
 }
 
@@ -228,7 +229,7 @@ fn sweep_models(
             .model
             .with_changes(&[Change::new(spec.parameter.clone(), value)])
             .map_err(|e| at_value(e, &spec.parameter, value))?;
-        let ranked = rank(&model, &scenario.catalog, question)?;
+        let ranked = rank_model(&model, &scenario.catalog, question, &[], &[])?;
         let link = model.cushion();
         let values = ranked
             .evaluator
@@ -271,7 +272,7 @@ fn sweep_cushion(
     // decomposition per value makes it an over-estimate for a large model, never an under-.
     crate::model::ranges::check_sweep_work(spec.values.len(), 0, scenario.model.masses().len())
         .map_err(|e| e.at(Location::given(Input::Sweep, spec.parameter.to_string())))?;
-    let ranked = rank(&scenario.model, &scenario.catalog, question)?;
+    let ranked = rank_model(&scenario.model, &scenario.catalog, question, &[], &[])?;
     let link = scenario.model.cushion();
     let best = ranked.ranking[0].cushion;
     let rows = spec
@@ -387,7 +388,7 @@ pub fn sweep_body_mass(
                 scenario.cushion.damping_n_s_per_m,
             )?
             .with_changes(&scenario.changes)?;
-        let ranked = super::rank::rank_weighted(&model, &scenario.catalog, question, weights)?;
+        let ranked = rank_model(&model, &scenario.catalog, question, weights, &[])?;
         if objectives.is_empty() {
             objectives = ranked.objectives.clone();
         }

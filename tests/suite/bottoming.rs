@@ -72,7 +72,7 @@ fn margins(
     limit: &str,
 ) -> Vec<(String, f64, bool)> {
     let c = ConstraintSpec::parse_for_catalog(limit, model, catalog).unwrap();
-    let study = rank_constrained(model, catalog, q, &[], &[c]).unwrap();
+    let study = rank_constrained(&common::scenario(model, catalog), q, &[], &[c]).unwrap();
     let mut out: Vec<(String, f64, bool)> = study
         .ranking
         .iter()
@@ -102,8 +102,13 @@ fn on_level_ground_the_margin_is_thickness_minus_the_static_sag() {
     assert!(e.contains("not a quantity to make small"), "{e}");
     let cat = catalog();
     let c = ConstraintSpec::parse_for_catalog("bottoming-margin>=100mm", &model, &cat).unwrap();
-    let study =
-        rank_constrained(&model, &cat, &q.with_names(&["seat-vdv".into()]), &[], &[c]).unwrap();
+    let study = rank_constrained(
+        &common::scenario(&model, &cat),
+        &q.with_names(&["seat-vdv".into()]),
+        &[],
+        &[c],
+    )
+    .unwrap();
     for r in &study.ranking {
         let cu = &cat.cushions[r.cushion];
         let sag = 82.83 * G / cu.stiffness_n_per_m;
@@ -216,11 +221,12 @@ fn the_optimum_keeps_its_margin_and_the_limits_are_refused_otherwise() {
         grid: 9,
         thickness_m: None,
     };
+    let scenario = common::scenario(&model, &catalog());
     // A designed cushion has no thickness until given.
-    let e = optimize(&model, &q, &search).err().unwrap().to_string();
+    let e = optimize(&scenario, &q, &search).err().unwrap().to_string();
     assert!(e.contains("thickness"), "{e}");
     search.thickness_m = Some(0.04);
-    let study = optimize(&model, &q, &search).unwrap();
+    let study = optimize(&scenario, &q, &search).unwrap();
     let d = &study.outcome.optimum;
     let j = study.evaluator.index_of("bottoming-margin").unwrap();
     // The optimum's values are simulated: check them against simulate's compression.
@@ -266,7 +272,7 @@ fn the_optimum_keeps_its_margin_and_the_limits_are_refused_otherwise() {
     }
     let grid = Catalog::from_csv_str(&rows, "grid.csv").unwrap();
     let limit = ConstraintSpec::parse_for_catalog("bottoming-margin>=10mm", &model, &grid).unwrap();
-    let brute = rank_constrained(&model, &grid, &q, &[], &[limit]).unwrap();
+    let brute = rank_constrained(&common::scenario(&model, &grid), &q, &[], &[limit]).unwrap();
     let best = brute
         .ranking
         .iter()

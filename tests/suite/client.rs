@@ -268,8 +268,7 @@ fn robust(
     seed: u64,
 ) -> RobustStudy {
     robust_rank(
-        model,
-        catalog,
+        &common::scenario(model, catalog),
         q,
         &[],
         &[],
@@ -287,7 +286,7 @@ fn zero_spread_reproduces_the_deterministic_ranking() {
     let m = seed();
     let cat = Catalog::built_in();
     let q = question(&["head-weighted", "static-sag"], (0.5, 80.0));
-    let det = rank_weighted(&m, &cat, &q, &[]).unwrap();
+    let det = rank_weighted(&common::scenario(&m, &cat), &q, &[]).unwrap();
     let r = robust(&m, &cat, &q, Uncertainty::default(), 7, 3);
     for (k, row) in det.ranking.iter().enumerate() {
         let c = &r.cushions[row.cushion];

@@ -1,8 +1,19 @@
-//! Helpers shared by the command-line tests: run the built binary and capture what it printed.
+//! Helpers shared by the command-line tests: run the built binary and capture what it printed;
+//! and the scenario a library study takes.
 #![allow(dead_code)] // each test file uses the helpers it needs
 
 use std::path::PathBuf;
 use std::process::Command;
+
+/// The scenario of `model` with its own cushion and no changes, ranking `catalog`: what a
+/// library study takes first.
+pub fn scenario(
+    model: &cushionopt::model::Model,
+    catalog: &cushionopt::design::catalog::Catalog,
+) -> cushionopt::study::Scenario {
+    cushionopt::study::Scenario::new(model.clone(), catalog.clone(), None, &[])
+        .expect("a model and a catalogue make a scenario")
+}
 
 /// Runs `cushionopt ARGS` and returns (exit code, stdout, stderr).
 pub fn run(args: &[&str]) -> (i32, String, String) {

@@ -42,8 +42,18 @@ fn priced_catalog() -> Catalog {
 fn a_limit_removes_the_first_objectives_winner_and_says_by_how_much() {
     let (m, cat) = (seed(), Catalog::built_in());
     // Unconstrained: by head-weighted, with static-sag alongside to know every sag.
-    let free = rank_weighted(&m, &cat, &question(&["head-weighted", "static-sag"]), &[]).unwrap();
-    let by_comfort = rank_weighted(&m, &cat, &question(&["head-weighted"]), &[]).unwrap();
+    let free = rank_weighted(
+        &common::scenario(&m, &cat),
+        &question(&["head-weighted", "static-sag"]),
+        &[],
+    )
+    .unwrap();
+    let by_comfort = rank_weighted(
+        &common::scenario(&m, &cat),
+        &question(&["head-weighted"]),
+        &[],
+    )
+    .unwrap();
     let winner = by_comfort.ranking[0].cushion;
     let sag_of = |i: usize| {
         free.ranking
@@ -55,8 +65,7 @@ fn a_limit_removes_the_first_objectives_winner_and_says_by_how_much() {
     let limit = 0.99 * sag_of(winner);
     let c = ConstraintSpec::on_objective("static-sag", limit, "mm", 1e-3);
     let ranked = rank_constrained(
-        &m,
-        &cat,
+        &common::scenario(&m, &cat),
         &question(&["head-weighted"]),
         &[],
         std::slice::from_ref(&c),
@@ -98,8 +107,14 @@ fn the_compromise_is_computed_over_the_feasible_cushions_only() {
     let (m, cat) = (seed(), Catalog::built_in());
     let names = ["head-weighted", "head-peak"];
     let c = ConstraintSpec::on_objective("static-sag", 0.01, "mm", 1e-3);
-    let ranked = rank_constrained(&m, &cat, &question(&names), &[1.0, 2.0], &[c]).unwrap();
-    let sags = rank_weighted(&m, &cat, &question(&["static-sag"]), &[]).unwrap();
+    let ranked = rank_constrained(
+        &common::scenario(&m, &cat),
+        &question(&names),
+        &[1.0, 2.0],
+        &[c],
+    )
+    .unwrap();
+    let sags = rank_weighted(&common::scenario(&m, &cat), &question(&["static-sag"]), &[]).unwrap();
     let sag = |i: usize| {
         sags.ranking
             .iter()
@@ -156,7 +171,13 @@ fn the_compromise_is_computed_over_the_feasible_cushions_only() {
 fn a_budget_on_a_csv_column_excludes_the_dear_cushions() {
     let (m, cat) = (seed(), priced_catalog());
     let c = ConstraintSpec::parse_for_catalog("price_eur<=300", &m, &cat).unwrap();
-    let ranked = rank_constrained(&m, &cat, &question(&["head-peak"]), &[], &[c]).unwrap();
+    let ranked = rank_constrained(
+        &common::scenario(&m, &cat),
+        &question(&["head-peak"]),
+        &[],
+        &[c],
+    )
+    .unwrap();
     for r in &ranked.ranking {
         let price: f64 = cat.cushions[r.cushion].extra[0].1.parse().unwrap();
         assert_eq!(r.feasibility.feasible(), price <= 300.0);
@@ -183,7 +204,13 @@ fn a_budget_on_a_csv_column_excludes_the_dear_cushions() {
         ConstraintSpec::parse_for_catalog("price_eur<=300", &m, &cat).unwrap(),
         ConstraintSpec::parse_for_catalog("static-sag<=10mm", &m, &cat).unwrap(),
     ];
-    let ranked = rank_constrained(&m, &cat, &question(&["head-peak"]), &[], &both).unwrap();
+    let ranked = rank_constrained(
+        &common::scenario(&m, &cat),
+        &question(&["head-peak"]),
+        &[],
+        &both,
+    )
+    .unwrap();
     let counts: Vec<usize> = ranked
         .ranking
         .iter()
@@ -201,13 +228,24 @@ fn a_limit_on_an_unknown_name_or_a_missing_price_is_refused() {
     )
     .unwrap();
     let c = ConstraintSpec::parse_for_catalog("price_eur<=300", &m, &cat).unwrap();
-    let e = rank_constrained(&m, &cat, &question(&["head-peak"]), &[], &[c])
-        .err()
-        .unwrap()
-        .to_string();
+    let e = rank_constrained(
+        &common::scenario(&m, &cat),
+        &question(&["head-peak"]),
+        &[],
+        &[c],
+    )
+    .err()
+    .unwrap()
+    .to_string();
     assert!(e.contains("cushion `b`") && e.contains("price_eur"), "{e}");
     let bogus = ConstraintSpec::on_objective("head-wobble", 1.0, "", 1.0);
-    assert!(rank_constrained(&m, &cat, &question(&["head-peak"]), &[], &[bogus]).is_err());
+    assert!(rank_constrained(
+        &common::scenario(&m, &cat),
+        &question(&["head-peak"]),
+        &[],
+        &[bogus]
+    )
+    .is_err());
 }
 
 // ---- the command line ----

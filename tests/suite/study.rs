@@ -1,5 +1,7 @@
 //! The study layer as a front end uses it: typed inputs in, plain data out.
 
+use crate::common;
+
 use cushionopt::design::catalog::Catalog;
 use cushionopt::error::{Error, Input};
 use cushionopt::load::road::{RoadClass, Surface};
@@ -75,7 +77,11 @@ fn a_model_that_names_its_head_and_seat_runs_every_objective() {
     assert_eq!(model.seat_dof(), Some(1));
     let mut names: Vec<&str> = OBJECTIVES.iter().map(|o| o.0).collect();
     names.extend(["weighted-acceleration:trunk", "peak:trunk"]);
-    let study = rank(&model, &Catalog::built_in(), &question(&names)).unwrap();
+    let study = rank(
+        &common::scenario(&model, &Catalog::built_in()),
+        &question(&names),
+    )
+    .unwrap();
     assert_eq!(study.objectives.len(), names.len());
     for r in &study.ranking {
         assert!(
@@ -85,8 +91,7 @@ fn a_model_that_names_its_head_and_seat_runs_every_objective() {
     }
     // The named head is the skull: head-weighted equals the general form at `skull`.
     let both = rank(
-        &model,
-        &Catalog::built_in(),
+        &common::scenario(&model, &Catalog::built_in()),
         &question(&[
             "head-weighted",
             "weighted-acceleration:skull",
@@ -101,13 +106,89 @@ fn a_model_that_names_its_head_and_seat_runs_every_objective() {
     }
 }
 
+/// Refused as a change of the cushion's own value: an input error located at the `--set`
+/// change as written, in the words of the study that refuses it.
+fn refused_as_a_cushion_change<T>(result: cushionopt::error::Result<T>, study: &str) {
+    let Err(Error::Input(e)) = result else {
+        panic!("{study}: a change of the cushion's own value must be refused");
+    };
+    let at = e.location.expect("located at the change");
+    assert_eq!(
+        (at.input, at.source.as_str()),
+        (Some(Input::Set), "cushion.damping"),
+        "{study}"
+    );
+    assert!(
+        e.message.contains("has no effect") && e.message.contains(study),
+        "{study}: {}",
+        e.message
+    );
+    assert!(
+        e.hint.unwrap().contains("add it to the catalogue"),
+        "{study}"
+    );
+}
+
+#[test]
+fn the_catalogue_studies_themselves_refuse_a_change_of_the_cushions_own_value() {
+    use cushionopt::design::optimize::Bounds;
+    use cushionopt::model::{Change, Parameter};
+    use cushionopt::study::optimize::{optimize, SearchSpec};
+    use cushionopt::study::rank::{rank_constrained, rank_weighted};
+    use cushionopt::study::robust::{robust_rank, RobustSpec, Uncertainty};
+    use cushionopt::study::Scenario;
+    let model = Model::built_in("weerapong2021").unwrap();
+    // Each cushion of the catalogue brings its own damping: the change would be overridden.
+    let damped = Scenario::from_changes(
+        model.clone(),
+        Catalog::built_in(),
+        None,
+        vec![Change::new(Parameter::Damping("cushion".into()), 900.0)],
+    )
+    .unwrap();
+    let q = question(&["head-peak"]);
+    refused_as_a_cushion_change(rank(&damped, &q), "ranking a catalogue");
+    refused_as_a_cushion_change(rank_weighted(&damped, &q, &[1.0]), "ranking a catalogue");
+    refused_as_a_cushion_change(
+        rank_constrained(&damped, &q, &[], &[]),
+        "ranking a catalogue",
+    );
+    let spec = RobustSpec {
+        uncertainty: Uncertainty::default(),
+        samples: 2,
+        seed: 1,
+    };
+    refused_as_a_cushion_change(
+        robust_rank(&damped, &q, &[], &[], &spec),
+        "ranking a catalogue",
+    );
+    let search = SearchSpec {
+        bounds: Bounds::DEFAULT,
+        constraints: vec![],
+        grid: 9,
+        thickness_m: None,
+    };
+    refused_as_a_cushion_change(optimize(&damped, &q, &search), "optimising the cushion");
+    // A change elsewhere is a what-if the ranking takes.
+    let heavier = Scenario::from_changes(
+        model,
+        Catalog::built_in(),
+        None,
+        vec![Change::new(Parameter::Mass("head".into()), 6.0)],
+    )
+    .unwrap();
+    assert_eq!(rank(&heavier, &q).unwrap().ranking.len(), 7);
+}
+
 #[test]
 fn a_model_without_a_head_refuses_head_objectives_with_the_fix() {
     let text = CUSTOM.replace("head = \"skull\"\n", "");
     let model = Model::from_toml_str(&text, "custom.toml").unwrap();
     assert_eq!(model.head_dof(), None);
-    let Err(Error::Input(e)) = rank(&model, &Catalog::built_in(), &question(&["head-weighted"]))
-    else {
+    let Err(Error::Input(e)) = rank(
+        &common::scenario(&model, &Catalog::built_in()),
+        &question(&["head-weighted"]),
+    ) else {
         panic!("head-weighted without a head must be refused");
     };
     assert_eq!(e.location.unwrap().input, Some(Input::Objective));
@@ -115,8 +196,7 @@ fn a_model_without_a_head_refuses_head_objectives_with_the_fix() {
     assert!(hint.contains("head = ") && hint.contains("skull"), "{hint}");
     // The general form still works on any mass.
     rank(
-        &model,
-        &Catalog::built_in(),
+        &common::scenario(&model, &Catalog::built_in()),
         &question(&["weighted-acceleration:skull"]),
     )
     .unwrap();
@@ -207,7 +287,7 @@ fn the_compromise_pick_is_the_definition_evaluated_by_brute_force() {
     let catalog = Catalog::from_csv_str(DISAGREE, "disagree.csv").unwrap();
     let q = question(&["head-weighted", "static-sag"]);
     for weights in [vec![1.0, 1.0], vec![1.0, 4.0], vec![4.0, 1.0]] {
-        let study = rank_weighted(&model, &catalog, &q, &weights).unwrap();
+        let study = rank_weighted(&common::scenario(&model, &catalog), &q, &weights).unwrap();
         // Brute force: shortfalls over the catalogue, score = max weighted shortfall.
         let v: Vec<Vec<f64>> = (0..catalog.cushions.len())
             .map(|i| {
@@ -251,17 +331,21 @@ fn the_compromise_pick_is_the_definition_evaluated_by_brute_force() {
             assert_eq!(study.best_on[j], b);
         }
     }
-    let equal = rank_weighted(&model, &catalog, &q, &[]).unwrap();
+    let equal = rank_weighted(&common::scenario(&model, &catalog), &q, &[]).unwrap();
     let first_alone = equal.best_on[0];
     assert_ne!(
         equal.ranking[0].cushion, first_alone,
         "the catalogue is built so that the first objective alone and the compromise disagree"
     );
     // Weights change the pick: sag heavily weighted moves it to the stiffest cushion.
-    let sag_heavy = rank_weighted(&model, &catalog, &q, &[1.0, 10.0]).unwrap();
+    let sag_heavy = rank_weighted(&common::scenario(&model, &catalog), &q, &[1.0, 10.0]).unwrap();
     assert_ne!(sag_heavy.ranking[0].cushion, equal.ranking[0].cushion);
     // One objective: the order is the value's alone.
-    let one = rank(&model, &catalog, &question(&["head-weighted"])).unwrap();
+    let one = rank(
+        &common::scenario(&model, &catalog),
+        &question(&["head-weighted"]),
+    )
+    .unwrap();
     assert!(one
         .ranking
         .windows(2)
