@@ -19,7 +19,7 @@
 //!     speed_m_s: parse_speed("1m/s")?,
 //!     route: None,
 //! };
-//! let study = rank(&scenario.model, &scenario.catalog, &question)?;
+//! let study = rank(&scenario, &question)?;
 //! ```
 
 pub use crate::design::catalog::{Catalog, Cushion};
