@@ -49,6 +49,26 @@ def test_bad_change_and_bad_speed():
     assert e.value.input == "speed_m_s"
 
 
+def test_a_change_of_the_cushion_is_refused_by_every_catalogue_study():
+    # Each catalogue cushion, and each design searched, brings its own damping: the change would
+    # be overridden while said to be made. The library's studies refuse it themselves.
+    damped = co.Model.built_in().with_changes({"cushion.damping": 900})
+    for study in (
+        lambda: co.rank(model=damped),
+        lambda: co.robust_rank(model=damped, samples=2),
+        lambda: co.optimize(model=damped),
+    ):
+        with pytest.raises(co.InputError) as e:
+            study()
+        assert (e.value.input, e.value.given) == ("changes", "cushion.damping")
+        assert "has no effect" in e.value.message
+    from cushionopt.population import Population, Uniform, evaluate_task
+    drawn = Population(size=2, chair={"cushion.damping": Uniform(800.0, 900.0)})
+    with pytest.raises(co.InputError) as e:
+        evaluate_task(drawn, 0, 2)
+    assert e.value.input == "changes" and "has no effect" in e.value.message
+
+
 def test_choices_are_checked():
     with pytest.raises(co.InputError) as e:
         co.frf(spacing="logarithmic")

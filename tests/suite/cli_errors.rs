@@ -724,6 +724,27 @@ fn a_change_of_the_cushion_is_refused_where_each_cushion_brings_its_own_values()
             "--out",
             "/nonexistent-dir/r.svg",
         ],
+        // A ranking's and a front's figure rank and optimise as `rank` and `optimize` do.
+        &[
+            "plot",
+            "ranking",
+            "--set",
+            "cushion.damping=900",
+            "--out",
+            "/nonexistent-dir/k.svg",
+        ],
+        &[
+            "plot",
+            "pareto",
+            "--objective",
+            "head-weighted",
+            "--objective",
+            "static-sag",
+            "--set",
+            "cushion.damping=900",
+            "--out",
+            "/nonexistent-dir/p.svg",
+        ],
         &[
             "report",
             "--set",
