@@ -1,4 +1,5 @@
-//! Helpers shared by the command-line tests: run the built binary and capture what it printed.
+//! Helpers shared by the command-line tests: run the built binary and capture what it printed;
+//! and the scenario a library study takes.
 #![allow(dead_code)] // each test file uses the helpers it needs
 
 use cushionopt::design::catalog::{Catalog, Cushion};
@@ -8,6 +9,13 @@ use cushionopt::study::simulate::{simulate_cushions, SimulateOptions, TimeRespon
 use cushionopt::study::Scenario;
 use std::path::PathBuf;
 use std::process::Command;
+
+/// The scenario of `model` with its own cushion and no changes, ranking `catalog`: what a
+/// library study takes first.
+pub fn scenario(model: &Model, catalog: &Catalog) -> Scenario {
+    Scenario::new(model.clone(), catalog.clone(), None, &[])
+        .expect("a model and a catalogue make a scenario")
+}
 
 /// The time-domain study of `model` with `cushion` in place of its own: `simulate_cushions` on a
 /// scenario of the model (no changes), for that one cushion.
