@@ -833,7 +833,11 @@ mod tests {
              [[segment]]\nprofile = \"bump:13mm:60mm\"\nspeed = \"0.7m/s\"\n\
              [[segment]]\nprofile = \"gaps:10mm:100mm:2m\"\nspeed = \"1.4m/s\"\n",
         );
-        check(&Model::built_in("weerapong2021").unwrap(), &r, 21);
+        let model = Model::built_in("weerapong2021").unwrap();
+        let dofs = [model.seat_dof().unwrap(), model.head_dof().unwrap()];
+        let sweep = RouteSweep::new(&model, &r, (0.5, 80.0), &dofs).unwrap();
+        assert_eq!(sweep.sample_rate_hz, 2000.0);
+        check(&model, &r, 21);
     }
 
     #[test]
@@ -848,7 +852,11 @@ mod tests {
         let model = Model::built_in("weerapong2021-wheels").unwrap();
         let dofs = [model.seat_dof().unwrap(), model.head_dof().unwrap()];
         let sweep = RouteSweep::new(&model, &r, (0.5, 80.0), &dofs).unwrap();
-        assert!(sweep.ground().len() >= 2);
+        let ground = sweep.ground();
+        assert!(
+            ground.len() >= 2 && ground[0] != ground[1],
+            "front and rear see different ground"
+        );
         check(&model, &r, 9);
     }
 }

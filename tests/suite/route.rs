@@ -1,6 +1,6 @@
-//! Route objectives against independent references: the fused fast path against the reference
-//! (integrator run, cascaded sections, stored-signal metrics); a long ISO 8608 route against the
-//! spectral seat-weighted / head-weighted; a sine-like route against the closed form of the
+//! Route objectives against independent references (the lock-step kernel against the reference
+//! run is a unit test of `objective::route`): a long ISO 8608 route against the spectral
+//! seat-weighted / head-weighted; a sine-like route against the closed form of the
 //! frequency response; `rank --route` against `simulate` + exposure for every cushion; bad route
 //! files on the command line.
 
@@ -30,69 +30,6 @@ fn route(text: &str) -> Route {
 
 fn rel(a: f64, b: f64) -> f64 {
     (a / b - 1.0).abs()
-}
-
-#[test]
-fn the_fused_path_is_the_reference_run() {
-    // A mixed route at two speeds: road, a curb drop, a threshold, gaps. Both paths run the
-    // same exact discretisation; they differ in the order of operations only.
-    let r = route(
-        "[route]\ntrips_per_day = 3\nseed = 11\n\
-         [[segment]]\nprofile = \"iso8608:C:12m\"\nspeed = \"1.1m/s\"\n\
-         [[segment]]\nprofile = \"step:-40mm\"\nspeed = \"0.7m/s\"\n\
-         [[segment]]\nprofile = \"bump:13mm:60mm\"\nspeed = \"0.7m/s\"\n\
-         [[segment]]\nprofile = \"gaps:10mm:100mm:2m\"\nspeed = \"1.4m/s\"\n",
-    );
-    let model = seed();
-    let dofs = [model.seat_dof().unwrap(), model.head_dof().unwrap()];
-    let sweep = RouteSweep::new(&model, &r, (0.5, 80.0), &dofs).unwrap();
-    assert_eq!(sweep.sample_rate_hz, 2000.0);
-    for c in Catalog::built_in().cushions.iter().take(3) {
-        let fast = sweep
-            .evaluate(c.stiffness_n_per_m, c.damping_n_s_per_m)
-            .unwrap();
-        let slow = sweep
-            .evaluate_reference(c.stiffness_n_per_m, c.damping_n_s_per_m)
-            .unwrap();
-        for (a, b) in fast.metrics.iter().zip(&slow.metrics) {
-            for (x, y) in [
-                (a.a_w_m_s2, b.a_w_m_s2),
-                (a.vdv_m_s175, b.vdv_m_s175),
-                (a.mtvv_m_s2, b.mtvv_m_s2),
-                (a.mtvv_exponential_m_s2, b.mtvv_exponential_m_s2),
-                (a.peak_m_s2, b.peak_m_s2),
-            ] {
-                assert!(rel(x, y) < 1e-9, "{}: {x} vs {y}", c.id);
-            }
-            assert_eq!(a.duration_s, b.duration_s);
-        }
-    }
-}
-
-#[test]
-fn the_fused_path_is_the_reference_run_on_wheels() {
-    // Wheels: the front and rear links see different ground (envelopes, the wheelbase delay).
-    let r = route(
-        "[route]\ntrips_per_day = 1\n\
-         [[segment]]\nprofile = \"flat:0.5m\"\nspeed = \"1m/s\"\n\
-         [[segment]]\nprofile = \"bump:20mm:100mm\"\nspeed = \"1m/s\"\n\
-         [[segment]]\nprofile = \"iso8608:D:3m\"\nspeed = \"0.8m/s\"\n",
-    );
-    let model = Model::built_in("weerapong2021-wheels").unwrap();
-    let dofs = [model.seat_dof().unwrap(), model.head_dof().unwrap()];
-    let sweep = RouteSweep::new(&model, &r, (0.5, 80.0), &dofs).unwrap();
-    let ground = sweep.ground();
-    assert!(
-        ground.len() >= 2 && ground[0] != ground[1],
-        "front and rear see different ground"
-    );
-    let fast = sweep.evaluate(60_000.0, 700.0).unwrap();
-    let slow = sweep.evaluate_reference(60_000.0, 700.0).unwrap();
-    for (a, b) in fast.metrics.iter().zip(&slow.metrics) {
-        assert!(rel(a.a_w_m_s2, b.a_w_m_s2) < 1e-9);
-        assert!(rel(a.vdv_m_s175, b.vdv_m_s175) < 1e-9);
-        assert!(rel(a.mtvv_m_s2, b.mtvv_m_s2) < 1e-9);
-    }
 }
 
 /// A long ISO 8608 road at one speed: the route's time-domain a_w against the spectral
