@@ -3,7 +3,9 @@
 
 use crate::design::pareto::pareto_ranks;
 use crate::error::{Error, Input, InputError, Location, Result};
+use crate::objective::route::RouteValues;
 use crate::objective::Evaluator;
+use std::collections::HashMap;
 use std::sync::atomic::{AtomicUsize, Ordering};
 use std::sync::{Arc, Mutex, RwLock};
 
@@ -226,15 +228,32 @@ pub struct Problem<'a> {
     /// Limits on objectives that every returned design meets.
     pub constraints: Vec<Constraint>,
     evaluations: AtomicUsize,
-    /// The interpolant of the route's metrics the searches read, while one is installed
-    /// ([`super::route_model`]).
-    pub(crate) route_model: RwLock<Option<Arc<super::route_model::RouteModel>>>,
-    /// The route simulations made for the interpolant, and every simulated design.
-    pub(crate) simulated: Mutex<super::route_model::Simulated>,
+    /// What the searches read the route's metrics off instead of simulating, while one is
+    /// installed (the interpolant of `design::optimize::route_model`).
+    pub(crate) route_model: RwLock<Option<Arc<dyn RouteStandIn>>>,
+    /// The route simulations made for the stand-in, and every simulated design.
+    pub(crate) simulated: Mutex<Simulated>,
     progress: Option<SimulationCount<'a>>,
     /// The first design whose response could not be computed (k, c and why), kept so that a
     /// result the failure left non-finite is reported with its cause.
     first_failure: Mutex<Option<(f64, f64, Error)>>,
+}
+
+/// The route's metrics at a design without simulating it: a stand-in the searches read while it
+/// is installed in a [`Problem`] (the interpolant of the route over the box).
+pub(crate) trait RouteStandIn: Send + Sync {
+    /// The route values at normalised coordinates u, every allowance included.
+    fn values(&self, u: [f64; 2]) -> RouteValues;
+    /// What the stand-in adds to the peak compression it reads, m (0 without compression).
+    fn compression_allowance_m(&self) -> f64;
+}
+
+/// The route simulations made so far at a stand-in's nodes, by key pair, and the simulated
+/// designs.
+#[derive(Debug, Default)]
+pub(crate) struct Simulated {
+    pub nodes: HashMap<(usize, usize), RouteValues>,
+    pub designs: Vec<Design>,
 }
 
 impl<'a> Problem<'a> {
@@ -281,7 +300,7 @@ impl<'a> Problem<'a> {
     /// kept ([`Problem::take_first_failure`]), and a result that is not finite is refused
     /// where it is reported, with that failure as its cause.
     ///
-    /// While an interpolant of the route is installed ([`super::route_model`]) the route's
+    /// While a stand-in for the route is installed (the interpolant of the route) the route's
     /// metrics are read off it (and not counted as evaluations); every other objective is
     /// computed as always.
     pub fn evaluate(&self, u: [f64; 2]) -> Design {

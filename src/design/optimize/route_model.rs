@@ -43,11 +43,10 @@
 //! [`crate::objective::route::RouteSweep::evaluate_many_kept`], counts too); the interpolant's
 //! readings are not counted.
 
-use super::problem::{Design, Problem};
+use super::problem::{Design, Problem, RouteStandIn};
 use crate::exposure::metrics::Metrics;
 use crate::objective::route::{RouteValues, LANES};
 use rayon::prelude::*;
-use std::collections::HashMap;
 use std::f64::consts::PI;
 
 /// Tuning of the interpolated route search.
@@ -198,9 +197,15 @@ impl RouteModel {
     fn basis(&self, x: f64) -> Vec<f64> {
         basis(&self.nodes, &self.weights, x)
     }
+}
+
+impl RouteStandIn for RouteModel {
+    fn compression_allowance_m(&self) -> f64 {
+        self.compression_allowance_m
+    }
 
     /// The interpolated route values at normalised coordinates u.
-    pub(crate) fn values(&self, u: [f64; 2]) -> RouteValues {
+    fn values(&self, u: [f64; 2]) -> RouteValues {
         let (bx, by) = (
             self.basis(u[0].clamp(0.0, 1.0)),
             self.basis(u[1].clamp(0.0, 1.0)),
@@ -222,13 +227,6 @@ impl RouteModel {
         }
         out
     }
-}
-
-/// The route simulations made so far at nodes, by key pair, and the simulated designs.
-#[derive(Debug, Default)]
-pub(crate) struct Simulated {
-    pub nodes: HashMap<(usize, usize), RouteValues>,
-    pub designs: Vec<Design>,
 }
 
 impl Problem<'_> {
@@ -403,7 +401,7 @@ impl Problem<'_> {
             .read()
             .expect("no search panicked")
             .as_ref()
-            .map_or(0.0, |m| m.compression_allowance_m);
+            .map_or(0.0, |m| m.compression_allowance_m());
         let mut worst = 0.0f64;
         for (j, o) in self.evaluator.objectives.iter().enumerate() {
             if !o.reads_route() {
