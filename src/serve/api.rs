@@ -8,7 +8,7 @@
 //! command runs sandboxed ([`crate::cli::files::sandboxed`]): a name that is not an upload is
 //! refused, so no request reads or writes a file of the server.
 
-use super::app::Failure;
+use super::state::Failure;
 use crate::cli::{self, CliError, Command};
 use clap::Parser;
 use serde_json::Value;

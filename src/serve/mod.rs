@@ -6,7 +6,7 @@
 //! command runs inside [`crate::cli::files::sandboxed`]: it reads only what the request
 //! uploaded and writes nothing, so no request can name a path on the server.
 //!
-//! Conduct: heavy work runs on a bounded pool ([`app::Pool`]: as many at once as cores, a
+//! Conduct: heavy work runs on a bounded pool ([`state::Pool`]: as many at once as cores, a
 //! bounded queue, then 503 with Retry-After), each request within a time limit, bodies at most
 //! [`app::MAX_BODY_BYTES`]. A bind to anything but loopback needs `--allow-remote` and then a
 //! token, printed at start, on every request.
@@ -14,6 +14,7 @@
 pub mod api;
 pub mod app;
 pub mod page;
+pub mod state;
 #[cfg(test)]
 mod tests;
 
@@ -56,7 +57,7 @@ fn bad(message: String, flag: &str, hint: &str) -> CliError {
 }
 
 /// The server's configuration from its options, checked.
-pub fn config(a: &ServeArgs) -> Result<app::Config, CliError> {
+pub fn config(a: &ServeArgs) -> Result<state::Config, CliError> {
     let ip: IpAddr = a.bind.trim().parse().map_err(|_| {
         bad(
             format!("`{}` is not an IP address", a.bind),
@@ -97,7 +98,7 @@ pub fn config(a: &ServeArgs) -> Result<app::Config, CliError> {
             "give 1 to 3600 seconds",
         ));
     }
-    Ok(app::Config {
+    Ok(state::Config {
         token: (!ip.is_loopback()).then(new_token),
         loopback: ip.is_loopback(),
         workers,

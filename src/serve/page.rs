@@ -12,7 +12,7 @@
 //! and [`SPEEDS`] say, each with its source.
 
 use super::api::{field_of, upload_name_ok};
-use super::app::{AppState, Failure};
+use super::state::{AppState, Failure};
 use crate::cli::{self, CliError};
 use askama::Template;
 use axum::body::Bytes;

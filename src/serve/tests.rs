@@ -1,8 +1,9 @@
 //! The server in-process: every route, bad uploads, oversized bodies, the budget refusal, the
 //! full queue, the token of a non-loopback bind, and that no request reaches a server path.
 
-use super::app::{router, Config, Pool, MAX_BODY_BYTES};
+use super::app::{router, MAX_BODY_BYTES};
 use super::page::{self, Form};
+use super::state::{Config, Pool};
 use axum::body::Body;
 use axum::http::{header, Request, StatusCode};
 use http_body_util::BodyExt;
