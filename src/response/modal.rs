@@ -721,7 +721,7 @@ pub(crate) mod tests {
             let c = e.output_coefficients(x, o);
             for i in 0..200 {
                 let f = 0.1 * 1000f64.powf(i as f64 / 199.0);
-                let direct = crate::response::frf::direct_response(&sys, x, f).unwrap()[o];
+                let direct = crate::response::direct::direct_response(&sys, x, f).unwrap()[o];
                 let modal = e.evaluate(&c, Complex64::new(0.0, 2.0 * PI * f));
                 let err = (modal - direct).norm() / direct.norm();
                 assert!(err < 1e-9, "{x:?} output {o} at {f} Hz: {err:e}");

@@ -1,7 +1,7 @@
 //! The library's layering, checked on its source: no string outside the command line names a
 //! flag (front ends map `error::Input` to their own words), no module of the numerical core
-//! reaches up into presentation, every module uses only the stages before its own, and the JSON
-//! envelope is built once, in the library.
+//! reaches up into presentation, every module uses only the stages before its own, no two files
+//! use each other, and the JSON envelope is built once, in the library.
 
 use std::path::{Path, PathBuf};
 
@@ -356,4 +356,189 @@ fn the_envelope_detector_detects() {
     assert_eq!(hits(r#"assert_eq!(doc["schemas"], 1); // "schema""#), 0);
     assert_eq!(hits("// \"schema\": built by the library"), 0);
     assert_eq!(hits("#[cfg(test)]\nlet x = json!({\"schema\": 1});"), 0);
+}
+
+/// The module path of a source file under src/: `design/optimize/problem.rs` is
+/// design::optimize::problem, a `mod.rs` names its folder, lib.rs and main.rs the crate root.
+fn module_of(relative: &Path) -> Vec<String> {
+    let mut parts: Vec<String> = relative
+        .iter()
+        .map(|c| c.to_string_lossy().trim_end_matches(".rs").to_string())
+        .collect();
+    if matches!(
+        parts.last().map(String::as_str),
+        Some("mod" | "lib" | "main")
+    ) {
+        parts.pop();
+    }
+    parts
+}
+
+/// The module paths `text` (the file of module `me`) names through `crate::` or `super::`,
+/// outside comments and test modules, resolved to absolute paths (not yet to files).
+fn module_uses(text: &str, me: &[String]) -> Vec<Vec<String>> {
+    let mut out = Vec::new();
+    for line in text.lines() {
+        let code = line.trim_start();
+        if code.starts_with("#[cfg(test)]") {
+            break; // test modules come last in a file
+        }
+        if code.starts_with("//") {
+            continue;
+        }
+        let code = code.split(" //").next().unwrap_or(code);
+        for start in ["crate::", "super::"] {
+            for (at, _) in code.match_indices(start) {
+                let before = code[..at].chars().next_back();
+                if before.is_some_and(|c| c.is_alphanumeric() || c == '_' || c == ':') {
+                    continue; // `cushionopt_crate::`, or a `super::` inside a longer path
+                }
+                let path: String = code[at..]
+                    .chars()
+                    .take_while(|c| c.is_alphanumeric() || *c == '_' || *c == ':')
+                    .collect();
+                let mut parts: Vec<&str> = path.split("::").filter(|p| !p.is_empty()).collect();
+                let mut base: Vec<String> = Vec::new();
+                if parts.first() == Some(&"super") {
+                    base = me.to_vec();
+                    while parts.first() == Some(&"super") {
+                        base.pop();
+                        parts.remove(0);
+                    }
+                } else {
+                    parts.remove(0); // `crate`
+                }
+                base.extend(parts.iter().map(|p| p.to_string()));
+                out.push(base);
+            }
+        }
+    }
+    out
+}
+
+/// A cycle of files that use each other (as `a → b → … → a`), if there is one.
+fn file_cycle(edges: &[Vec<usize>], names: &[String]) -> Option<String> {
+    // Depth-first search with the path on a stack: 0 unvisited, 1 on the path, 2 done.
+    fn visit(v: usize, edges: &[Vec<usize>], state: &mut [u8], path: &mut Vec<usize>) -> bool {
+        state[v] = 1;
+        path.push(v);
+        for &w in &edges[v] {
+            if state[w] == 1 {
+                path.push(w);
+                return true;
+            }
+            if state[w] == 0 && visit(w, edges, state, path) {
+                return true;
+            }
+        }
+        path.pop();
+        state[v] = 2;
+        false
+    }
+    let mut state = vec![0u8; edges.len()];
+    for v in 0..edges.len() {
+        let mut path = Vec::new();
+        if state[v] == 0 && visit(v, edges, &mut state, &mut path) {
+            let last = *path.last().expect("a cycle ends where it started");
+            let from = path.iter().position(|&x| x == last).expect("on the path");
+            let cycle: Vec<&str> = path[from..].iter().map(|&i| names[i].as_str()).collect();
+            return Some(cycle.join(" → "));
+        }
+    }
+    None
+}
+
+/// The files of src/ (the library and the binary's front ends) and which files each uses.
+fn file_graph(files: &[(String, String)]) -> (Vec<String>, Vec<Vec<usize>>) {
+    let modules: Vec<Vec<String>> = files
+        .iter()
+        .map(|(name, _)| module_of(Path::new(name)))
+        .collect();
+    let edges = files
+        .iter()
+        .enumerate()
+        .map(|(i, (_, text))| {
+            let mut to: Vec<usize> = Vec::new();
+            for used in module_uses(text, &modules[i]) {
+                // The file is the longest prefix of the path that is a module with a file.
+                let target = (1..=used.len())
+                    .rev()
+                    .find_map(|n| modules.iter().position(|m| *m == used[..n]));
+                if let Some(t) = target {
+                    if t != i && !to.contains(&t) {
+                        to.push(t);
+                    }
+                }
+            }
+            to.sort_unstable();
+            to
+        })
+        .collect();
+    (files.iter().map(|(n, _)| n.clone()).collect(), edges)
+}
+
+#[test]
+fn no_two_files_use_each_other() {
+    let src = Path::new(env!("CARGO_MANIFEST_DIR")).join("src");
+    let mut paths = Vec::new();
+    rust_files(&src, &mut paths);
+    paths.sort();
+    let files: Vec<(String, String)> = paths
+        .iter()
+        .map(|p| {
+            let name = p
+                .strip_prefix(&src)
+                .expect("under src")
+                .display()
+                .to_string();
+            (name, std::fs::read_to_string(p).expect("readable"))
+        })
+        .collect();
+    let (names, edges) = file_graph(&files);
+    assert!(
+        edges.iter().map(Vec::len).sum::<usize>() > 100,
+        "the file graph was read"
+    );
+    if let Some(cycle) = file_cycle(&edges, &names) {
+        panic!("files that use each other (move what both need into a file both can use): {cycle}");
+    }
+}
+
+#[test]
+fn the_file_cycle_detector_detects() {
+    let file = |name: &str, text: &str| (name.to_string(), text.to_string());
+    let cyclic = [
+        file(
+            "design/optimize/problem.rs",
+            "use super::route_model::RouteModel;",
+        ),
+        file(
+            "design/optimize/route_model.rs",
+            "use super::problem::Problem;",
+        ),
+        file("design/optimize/mod.rs", "pub mod problem;"),
+    ];
+    let (names, edges) = file_graph(&cyclic);
+    let cycle = file_cycle(&edges, &names).expect("a cycle");
+    assert!(
+        cycle.contains("problem.rs") && cycle.contains("route_model.rs"),
+        "{cycle}"
+    );
+    let layered = [
+        file(
+            "model/mod.rs",
+            "use crate::units::significant; // crate::study",
+        ),
+        file(
+            "units.rs",
+            "pub fn significant() {}\n#[cfg(test)]\nuse crate::model::Model;",
+        ),
+        file(
+            "study/rank.rs",
+            "use super::super::model::Model; use crate::units;",
+        ),
+    ];
+    let (names, edges) = file_graph(&layered);
+    assert_eq!(edges, [vec![1], vec![], vec![0, 1]]);
+    assert!(file_cycle(&edges, &names).is_none());
 }
