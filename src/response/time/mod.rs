@@ -429,191 +429,248 @@ impl TimeIntegrator {
         outputs: &[usize],
         quantity: Quantity,
     ) -> Result<Vec<Vec<f64>>> {
-        let n = self.system.dofs();
         let inputs = self.inputs();
-        let samples = ground.checked_samples(inputs, initial, n)?;
-        let h = self.step_s;
-        let slope = |g: usize, k: usize| ground.velocity_m_s(g, k, h);
-        // M⁻¹ f(t_k) for the acceleration of masses on ground links.
-        let ground_acceleration = |o: usize, k: usize| -> f64 {
-            let mut f = 0.0;
-            for (g, input) in self.system.ground_inputs.iter().enumerate() {
-                if input.dof == o {
-                    f += input.stiffness_n_per_m * ground.samples[g][k]
-                        + input.damping_n_s_per_m * slope(g, k);
-                }
-            }
-            f / self.system.mass_kg[o]
-        };
-        let mut x0: Vec<f64> = initial
-            .displacement_m
-            .iter()
-            .chain(&initial.velocity_m_s)
-            .copied()
-            .collect();
+        let samples = ground.checked_samples(inputs, initial, self.system.dofs())?;
+        // The ground's jump at t = 0 under each input, from its height before.
         let jumps: Vec<f64> = match &ground.before_m {
             Some(before) => (0..inputs)
                 .map(|g| ground.samples[g][0] - before[g])
                 .collect(),
             None => vec![0.0; inputs],
         };
-        let mut result = vec![Vec::with_capacity(samples); outputs.len()];
-        match &self.modal {
-            Some(m) => {
-                let mut eta = Self::to_modal(m, &self.system, &x0[..n], &x0[n..]);
-                for (r, e) in eta.iter_mut().enumerate() {
-                    for g in 0..inputs {
-                        *e += m.impulse[r][g] * jumps[g];
-                    }
-                }
-                let power = match quantity {
-                    Quantity::Displacement => 0,
-                    Quantity::Velocity => 1,
-                    Quantity::Acceleration => 2,
-                };
-                // Output coefficients: weight · λ^p · φ_r[o].
-                let coeff: Vec<Vec<Complex64>> = outputs
-                    .iter()
-                    .map(|&o| {
-                        (0..eta.len())
-                            .map(|r| m.weight[r] * m.lambda[r].powi(power) * m.shapes[r][o])
-                            .collect()
-                    })
-                    .collect();
-                let grounded: Vec<bool> = outputs
-                    .iter()
-                    .map(|&o| {
-                        quantity == Quantity::Acceleration
-                            && self.system.ground_inputs.iter().any(|g| g.dof == o)
-                    })
-                    .collect();
-                // Inputs with the same samples (every ground link without wheels) act as one.
-                let mut distinct: Vec<usize> = Vec::new();
-                let group_of: Vec<usize> = (0..inputs)
-                    .map(|g| {
-                        let same = |d: usize| {
-                            let (a, b) = (ground.samples[d], ground.samples[g]);
-                            std::ptr::eq(a, b) || a == b
-                        };
-                        match distinct.iter().position(|&d| same(d)) {
-                            Some(i) => i,
-                            None => {
-                                distinct.push(g);
-                                distinct.len() - 1
-                            }
-                        }
-                    })
-                    .collect();
-                let groups = distinct.len();
-                let merged = |table: &Vec<Vec<Complex64>>, r: usize, group: usize| -> Complex64 {
-                    (0..inputs)
-                        .filter(|&g| group_of[g] == group)
-                        .map(|g| table[r][g])
-                        .sum()
-                };
-                // Real poles in real arithmetic (their shapes and coordinates are real), pairs
-                // in complex with real and imaginary parts apart, each in lane groups: the hot
-                // loop is a few multiply-adds per mode and sample over contiguous arrays, the
-                // modes of one sample independent of each other.
-                let (real, pairs): (Vec<usize>, Vec<usize>) =
-                    (0..eta.len()).partition(|&r| m.lambda[r].im == 0.0);
-                // e^{λh} next + now, the input coefficient in the shifted coordinates.
-                let input = |r: usize, group: usize| {
-                    m.decay[r] * merged(&m.next, r, group) + merged(&m.now, r, group)
-                };
-                let per_group = |value: &dyn Fn(usize, usize) -> f64, modes: &[usize]| {
-                    (0..groups)
-                        .map(|group| lanes(modes.iter().map(|&r| value(r, group))))
-                        .collect::<Vec<_>>()
-                };
-                let per_output = |value: &dyn Fn(usize, usize) -> f64, modes: &[usize]| {
-                    (0..outputs.len())
-                        .map(|j| lanes(modes.iter().map(|&r| value(r, j))))
-                        .collect::<Vec<_>>()
-                };
-                // Re(c η) = c.re η.re − c.im η.im.
-                let feed: Vec<Vec<f64>> = coeff
-                    .iter()
-                    .map(|c| {
-                        (0..groups)
-                            .map(|group| {
-                                (0..eta.len())
-                                    .map(|r| (c[r] * merged(&m.next, r, group)).re)
-                                    .sum()
-                            })
-                            .collect()
-                    })
-                    .collect();
-                let signals: Vec<&[f64]> = distinct.iter().map(|&d| ground.samples[d]).collect();
-                let hot = HotLoop {
-                    decay_re: lanes(real.iter().map(|&r| m.decay[r].re)),
-                    decay_r: lanes(pairs.iter().map(|&r| m.decay[r].re)),
-                    decay_i: lanes(pairs.iter().map(|&r| m.decay[r].im)),
-                    input_re: per_group(&|r, g| input(r, g).re, &real),
-                    input_r: per_group(&|r, g| input(r, g).re, &pairs),
-                    input_i: per_group(&|r, g| input(r, g).im, &pairs),
-                    next_re: per_group(&|r, g| merged(&m.next, r, g).re, &real),
-                    next_r: per_group(&|r, g| merged(&m.next, r, g).re, &pairs),
-                    next_i: per_group(&|r, g| merged(&m.next, r, g).im, &pairs),
-                    out_re: per_output(&|r, j| coeff[j][r].re, &real),
-                    out_cr: per_output(&|r, j| coeff[j][r].re, &pairs),
-                    out_ci: per_output(&|r, j| -coeff[j][r].im, &pairs),
-                    feed,
-                    signals: &signals,
-                    samples,
-                };
-                let start = ModalState {
-                    re: lanes(real.iter().map(|&r| eta[r].re)),
-                    pr: lanes(pairs.iter().map(|&r| eta[r].re)),
-                    pi: lanes(pairs.iter().map(|&r| eta[r].im)),
-                };
-                result = hot.run(start, outputs.len());
-                // M⁻¹ f(t_k) of the outputs on ground links, added after the modal sum.
-                for (j, o) in result.iter_mut().enumerate() {
-                    if grounded[j] {
-                        for (k, v) in o.iter_mut().enumerate() {
-                            *v += ground_acceleration(outputs[j], k);
-                        }
-                    }
-                }
+        let run = Run {
+            initial,
+            ground,
+            jumps: &jumps,
+            outputs,
+            quantity,
+            samples,
+        };
+        Ok(match &self.modal {
+            Some(m) => self.run_modal(m, &run),
+            None => self.run_dense(&run),
+        })
+    }
+
+    /// M⁻¹ f(t_k) at DOF `o`: the ground links' force on its mass at sample k, over its mass
+    /// (the part of a grounded mass's acceleration that the modal sum does not carry).
+    fn ground_acceleration(&self, ground: &GroundMotion<'_>, o: usize, k: usize) -> f64 {
+        let mut f = 0.0;
+        for (g, input) in self.system.ground_inputs.iter().enumerate() {
+            if input.dof == o {
+                f += input.stiffness_n_per_m * ground.samples[g][k]
+                    + input.damping_n_s_per_m * ground.velocity_m_s(g, k, self.step_s);
             }
-            None => {
-                for (g, input) in self.system.ground_inputs.iter().enumerate() {
-                    x0[n + input.dof] +=
-                        input.damping_n_s_per_m * jumps[g] / self.system.mass_kg[input.dof];
-                }
-                let mut x = x0;
-                let mut u0 = vec![0.0; inputs];
-                let mut u1 = vec![0.0; inputs];
-                for k in 0..samples {
-                    let acceleration = (quantity == Quantity::Acceleration).then(|| {
-                        let y = DVector::from_column_slice(&x[..n]);
-                        let v = DVector::from_column_slice(&x[n..]);
-                        let f = -(&self.system.stiffness * y) - &self.system.damping * v;
-                        f.component_div(&self.system.mass_kg)
-                    });
-                    for (j, &o) in outputs.iter().enumerate() {
-                        result[j].push(match quantity {
-                            Quantity::Displacement => x[o],
-                            Quantity::Velocity => x[n + o],
-                            Quantity::Acceleration => {
-                                acceleration.as_ref().expect("computed")[o]
-                                    + ground_acceleration(o, k)
-                            }
-                        });
+        }
+        f / self.system.mass_kg[o]
+    }
+
+    /// The modal path: the start in modal coordinates (with the jump's impulse), the hot loop's
+    /// tables, its run, and M⁻¹ f(t_k) added to the accelerations of masses on ground links.
+    fn run_modal(&self, m: &Modal, run: &Run<'_, '_>) -> Vec<Vec<f64>> {
+        let (ground, outputs, initial) = (run.ground, run.outputs, run.initial);
+        let mut eta = Self::to_modal(
+            m,
+            &self.system,
+            &initial.displacement_m,
+            &initial.velocity_m_s,
+        );
+        for (r, e) in eta.iter_mut().enumerate() {
+            for (g, jump) in run.jumps.iter().enumerate() {
+                *e += m.impulse[r][g] * jump;
+            }
+        }
+        let power = match run.quantity {
+            Quantity::Displacement => 0,
+            Quantity::Velocity => 1,
+            Quantity::Acceleration => 2,
+        };
+        // Output coefficients: weight · λ^p · φ_r[o].
+        let coeff: Vec<Vec<Complex64>> = outputs
+            .iter()
+            .map(|&o| {
+                (0..eta.len())
+                    .map(|r| m.weight[r] * m.lambda[r].powi(power) * m.shapes[r][o])
+                    .collect()
+            })
+            .collect();
+        let (distinct, group_of) = distinct_inputs(ground);
+        let signals: Vec<&[f64]> = distinct.iter().map(|&d| ground.samples[d]).collect();
+        let hot = hot_loop(m, &coeff, &group_of, &signals, run.samples);
+        // Real poles first, then one of each pair, as the hot loop's tables hold them.
+        let (real, pairs): (Vec<usize>, Vec<usize>) =
+            (0..eta.len()).partition(|&r| m.lambda[r].im == 0.0);
+        let start = ModalState {
+            re: lanes(real.iter().map(|&r| eta[r].re)),
+            pr: lanes(pairs.iter().map(|&r| eta[r].re)),
+            pi: lanes(pairs.iter().map(|&r| eta[r].im)),
+        };
+        let mut result = hot.run(start, outputs.len());
+        // M⁻¹ f(t_k) of the outputs on ground links, added after the modal sum.
+        if run.quantity == Quantity::Acceleration {
+            for (j, o) in result.iter_mut().enumerate() {
+                if self
+                    .system
+                    .ground_inputs
+                    .iter()
+                    .any(|g| g.dof == outputs[j])
+                {
+                    for (k, v) in o.iter_mut().enumerate() {
+                        *v += self.ground_acceleration(ground, outputs[j], k);
                     }
-                    if k + 1 == samples {
-                        break;
-                    }
-                    for g in 0..inputs {
-                        u0[g] = ground.samples[g][k];
-                        u1[g] = ground.samples[g][k + 1];
-                    }
-                    x = self.dense_step(&x, &u0, &u1);
                 }
             }
         }
-        Ok(result)
+        result
+    }
+
+    /// The dense path: the state stepped by the matrix exponential's map, one sample at a time.
+    fn run_dense(&self, run: &Run<'_, '_>) -> Vec<Vec<f64>> {
+        let (n, ground, outputs, quantity) =
+            (self.system.dofs(), run.ground, run.outputs, run.quantity);
+        let inputs = self.inputs();
+        let mut x: Vec<f64> = run
+            .initial
+            .displacement_m
+            .iter()
+            .chain(&run.initial.velocity_m_s)
+            .copied()
+            .collect();
+        // A jump of the ground at t = 0: the links' damping gives the velocity an impulse.
+        for (g, input) in self.system.ground_inputs.iter().enumerate() {
+            x[n + input.dof] +=
+                input.damping_n_s_per_m * run.jumps[g] / self.system.mass_kg[input.dof];
+        }
+        let mut result = vec![Vec::with_capacity(run.samples); outputs.len()];
+        let mut u0 = vec![0.0; inputs];
+        let mut u1 = vec![0.0; inputs];
+        for k in 0..run.samples {
+            let acceleration = (quantity == Quantity::Acceleration).then(|| {
+                let y = DVector::from_column_slice(&x[..n]);
+                let v = DVector::from_column_slice(&x[n..]);
+                let f = -(&self.system.stiffness * y) - &self.system.damping * v;
+                f.component_div(&self.system.mass_kg)
+            });
+            for (j, &o) in outputs.iter().enumerate() {
+                result[j].push(match quantity {
+                    Quantity::Displacement => x[o],
+                    Quantity::Velocity => x[n + o],
+                    Quantity::Acceleration => {
+                        acceleration.as_ref().expect("computed")[o]
+                            + self.ground_acceleration(ground, o, k)
+                    }
+                });
+            }
+            if k + 1 == run.samples {
+                break;
+            }
+            for g in 0..inputs {
+                u0[g] = ground.samples[g][k];
+                u1[g] = ground.samples[g][k + 1];
+            }
+            x = self.dense_step(&x, &u0, &u1);
+        }
+        result
+    }
+}
+
+/// What one [`TimeIntegrator::run`] is asked, checked.
+struct Run<'r, 'g> {
+    initial: &'r InitialState,
+    ground: &'r GroundMotion<'g>,
+    /// The ground's jump at t = 0 under each input, m.
+    jumps: &'r [f64],
+    outputs: &'r [usize],
+    quantity: Quantity,
+    samples: usize,
+}
+
+/// The ground inputs with distinct samples (every ground link without wheels shares one), and
+/// the index among them of each input's samples.
+fn distinct_inputs(ground: &GroundMotion<'_>) -> (Vec<usize>, Vec<usize>) {
+    let mut distinct: Vec<usize> = Vec::new();
+    let group_of: Vec<usize> = (0..ground.samples.len())
+        .map(|g| {
+            let same = |d: usize| {
+                let (a, b) = (ground.samples[d], ground.samples[g]);
+                std::ptr::eq(a, b) || a == b
+            };
+            match distinct.iter().position(|&d| same(d)) {
+                Some(i) => i,
+                None => {
+                    distinct.push(g);
+                    distinct.len() - 1
+                }
+            }
+        })
+        .collect();
+    (distinct, group_of)
+}
+
+/// The hot loop's tables from the modal map `m`: real poles in real arithmetic (their shapes
+/// and coordinates are real), pairs in complex with real and imaginary parts apart, each in
+/// lane groups, the inputs with the same samples merged (`group_of`, one group per signal of
+/// `signals`), and each output's coefficients `coeff[j][r]`. The loop is then a few
+/// multiply-adds per mode and sample over contiguous arrays, the modes of one sample independent
+/// of each other.
+fn hot_loop<'a>(
+    m: &Modal,
+    coeff: &[Vec<Complex64>],
+    group_of: &[usize],
+    signals: &'a [&'a [f64]],
+    samples: usize,
+) -> HotLoop<'a> {
+    let groups = signals.len();
+    let count = m.decay.len();
+    let merged = |table: &Vec<Vec<Complex64>>, r: usize, group: usize| -> Complex64 {
+        (0..group_of.len())
+            .filter(|&g| group_of[g] == group)
+            .map(|g| table[r][g])
+            .sum()
+    };
+    let (real, pairs): (Vec<usize>, Vec<usize>) = (0..count).partition(|&r| m.lambda[r].im == 0.0);
+    // e^{λh} next + now, the input coefficient in the shifted coordinates.
+    let input =
+        |r: usize, group: usize| m.decay[r] * merged(&m.next, r, group) + merged(&m.now, r, group);
+    let per_group = |value: &dyn Fn(usize, usize) -> f64, modes: &[usize]| {
+        (0..groups)
+            .map(|group| lanes(modes.iter().map(|&r| value(r, group))))
+            .collect::<Vec<_>>()
+    };
+    let per_output = |value: &dyn Fn(usize, usize) -> f64, modes: &[usize]| {
+        (0..coeff.len())
+            .map(|j| lanes(modes.iter().map(|&r| value(r, j))))
+            .collect::<Vec<_>>()
+    };
+    // Re(c η) = c.re η.re − c.im η.im.
+    let feed: Vec<Vec<f64>> = coeff
+        .iter()
+        .map(|c| {
+            (0..groups)
+                .map(|group| {
+                    (0..count)
+                        .map(|r| (c[r] * merged(&m.next, r, group)).re)
+                        .sum()
+                })
+                .collect()
+        })
+        .collect();
+    HotLoop {
+        decay_re: lanes(real.iter().map(|&r| m.decay[r].re)),
+        decay_r: lanes(pairs.iter().map(|&r| m.decay[r].re)),
+        decay_i: lanes(pairs.iter().map(|&r| m.decay[r].im)),
+        input_re: per_group(&|r, g| input(r, g).re, &real),
+        input_r: per_group(&|r, g| input(r, g).re, &pairs),
+        input_i: per_group(&|r, g| input(r, g).im, &pairs),
+        next_re: per_group(&|r, g| merged(&m.next, r, g).re, &real),
+        next_r: per_group(&|r, g| merged(&m.next, r, g).re, &pairs),
+        next_i: per_group(&|r, g| merged(&m.next, r, g).im, &pairs),
+        out_re: per_output(&|r, j| coeff[j][r].re, &real),
+        out_cr: per_output(&|r, j| coeff[j][r].re, &pairs),
+        out_ci: per_output(&|r, j| -coeff[j][r].im, &pairs),
+        feed,
+        signals,
+        samples,
     }
 }
 
