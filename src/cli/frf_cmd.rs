@@ -9,6 +9,7 @@ use cushionopt::model::Model;
 use cushionopt::response::frf::{self, Method, Spacing};
 use cushionopt::response::Quantity;
 use cushionopt::study::frf::{self as study_frf, FrfRequest, FrfStudy};
+use cushionopt::study::Scenario;
 use serde::Serialize;
 
 #[derive(Debug, Clone, Copy, ValueEnum)]
@@ -153,15 +154,44 @@ fn magnitude_si(suffix: &str) -> &'static str {
 /// The CSV form is a [`NumericCsv`], formatted as it is written.
 pub fn run(a: &FrfArgs) -> Result<Output, CliError> {
     let scenario = a.model.scenario()?;
+    let request = request(a, &scenario.model)?;
+    let study = study_frf::frequency_response(&scenario, &request)?;
     let model = &scenario.model;
-    let excitation = study_frf::parse_drive(model, &a.input)?;
+    if request.speed_m_s.is_some() && model.wheels().is_empty() {
+        eprintln!(
+            "note: model {} has no wheels, so every ground link sees the same input at any speed",
+            model.id()
+        );
+    }
+    if let Some(reason) = &study.fallback_reason {
+        eprintln!("note: computed by the direct solve: {reason}");
+    }
+    match a.format.format {
+        Format::Json => json(a, &scenario, &request, study),
+        Format::Csv => {
+            let header = header(&request, &study.series);
+            // The series move into the table: no copy of the columns.
+            let mut columns = vec![study.frequency_hz];
+            for s in study.series {
+                columns.push(s.magnitude);
+                columns.push(s.phase_deg);
+                columns.extend(s.amplitude);
+            }
+            Ok(Output::Csv(NumericCsv::new(header, columns)?))
+        }
+        Format::Table => Ok(Output::Text(table(a, &scenario, &request, &study))),
+    }
+}
+
+/// The request the flags describe, each flag checked in the words of the command line.
+fn request(a: &FrfArgs, model: &Model) -> Result<FrfRequest, CliError> {
+    let drive = study_frf::parse_drive(model, &a.input)?;
     let outputs = parse_outputs(model, &a.output)?;
-    let reference = a
+    let relative_to = a
         .relative_to
         .as_deref()
         .map(|r| resolve_dof(model, r, Input::RelativeTo))
         .transpose()?;
-    let quantity = Quantity::from(a.quantity);
     let amplitude_m = match &a.amplitude {
         None => model.ground_amplitude_m(),
         Some(t) => {
@@ -178,11 +208,11 @@ pub fn run(a: &FrfArgs) -> Result<Output, CliError> {
             v
         }
     };
-    let request = FrfRequest {
-        drive: excitation,
+    Ok(FrfRequest {
+        drive,
         outputs,
-        relative_to: reference,
-        quantity,
+        relative_to,
+        quantity: Quantity::from(a.quantity),
         frequency_hz: a.band.grid()?,
         amplitude_m,
         method: match a.method {
@@ -194,27 +224,116 @@ pub fn run(a: &FrfArgs) -> Result<Output, CliError> {
             .as_deref()
             .map(super::objective_args::parse_speed_with_unit)
             .transpose()?,
-    };
-    let study = study_frf::frequency_response(&scenario, &request)?;
-    if request.speed_m_s.is_some() && model.wheels().is_empty() {
-        eprintln!(
-            "note: model {} has no wheels, so every ground link sees the same input at any speed",
-            model.id()
-        );
-    }
-    if let Some(reason) = &study.fallback_reason {
-        eprintln!("note: computed by the direct solve: {reason}");
-    }
-    let frequency_hz = study.frequency_hz.clone();
-    let loaded = &scenario;
-    // Ratios (ground input, or one DOF over another) carry no unit; receptances are per newton.
-    let magnitude_unit = FrfStudy::magnitude_unit(&request);
-    let amp_unit = quantity.unit().replace('/', "_");
-    let column = |s: &study_frf::FrfSeries| match &s.relative_to_id {
+    })
+}
+
+/// A series' column stem: the output's id, or `output_over_reference` for a ratio.
+fn column(s: &study_frf::FrfSeries) -> String {
+    match &s.relative_to_id {
         Some(r) => format!("{}_over_{r}", s.output_id),
         None => s.output_id.clone(),
-    };
+    }
+}
 
+/// The unit suffix of an amplitude column (`m_s2` for m/s2).
+fn amplitude_suffix(request: &FrfRequest) -> String {
+    request.quantity.unit().replace('/', "_")
+}
+
+/// The CSV's column names.
+fn header(request: &FrfRequest, series: &[study_frf::FrfSeries]) -> Vec<String> {
+    // Ratios (ground input, or one DOF over another) carry no unit; receptances are per newton.
+    let magnitude_unit = FrfStudy::magnitude_unit(request);
+    let amp_unit = amplitude_suffix(request);
+    let mut header = vec!["frequency_hz".to_string()];
+    for s in series {
+        let c = column(s);
+        header.push(format!("{c}_magnitude{magnitude_unit}"));
+        header.push(format!("{c}_phase_deg"));
+        if s.amplitude.is_some() {
+            header.push(format!("{c}_amplitude_{amp_unit}"));
+        }
+    }
+    header
+}
+
+/// The JSON document.
+fn json(
+    a: &FrfArgs,
+    scenario: &Scenario,
+    request: &FrfRequest,
+    study: FrfStudy,
+) -> Result<Output, CliError> {
+    let quantity = request.quantity;
+    let mut inputs = super::envelope::scenario_inputs(&a.model, scenario);
+    inputs.insert("input".into(), a.input.clone().into());
+    inputs.insert("output".into(), a.output.clone().into());
+    inputs.insert("relative_to".into(), a.relative_to.clone().into());
+    inputs.insert("quantity".into(), quantity.name().into());
+    inputs.insert(
+        "band_hz".into(),
+        serde_json::json!([a.band.fmin, a.band.fmax]),
+    );
+    inputs.insert("points".into(), a.band.points.into());
+    inputs.insert(
+        "spacing".into(),
+        format!("{:?}", a.band.spacing).to_lowercase().into(),
+    );
+    inputs.insert("amplitude_m".into(), request.amplitude_m.into());
+    inputs.insert("speed".into(), a.speed.clone().into());
+    let magnitude_si = match magnitude_si(FrfStudy::magnitude_unit(request)) {
+        "" => "1".to_string(),
+        u => u.to_string(),
+    };
+    let units = super::envelope::units(&[
+        ("frequency_hz", "Hz"),
+        ("magnitude", magnitude_si.as_str()),
+        ("phase_deg", "deg"),
+        ("amplitude", quantity.unit()),
+        ("peak.frequency_hz", "Hz"),
+        ("peak.magnitude", magnitude_si.as_str()),
+    ]);
+    let doc = FrfJson {
+        envelope: super::envelope::Envelope::new("frf", inputs, &units),
+        model: scenario.model.id().to_string(),
+        cushion: scenario.cushion.id.clone(),
+        input: a.input.clone(),
+        quantity: quantity.name(),
+        method: study.method.name(),
+        responses: study
+            .series
+            .into_iter()
+            .map(|s| ResponseJson {
+                peak: Peak {
+                    frequency_hz: s.peak.frequency_hz,
+                    magnitude: s.peak.magnitude,
+                    method: "refined",
+                },
+                grid_peak: a.grid_peak.then_some(Peak {
+                    frequency_hz: s.peak.grid.0,
+                    magnitude: s.peak.grid.1,
+                    method: "grid",
+                }),
+                output: s.output_id,
+                relative_to: s.relative_to_id,
+                magnitude: s.magnitude,
+                phase_deg: s.phase_deg,
+                amplitude: s.amplitude,
+            })
+            .collect(),
+        frequency_hz: study.frequency_hz,
+    };
+    Ok(Output::Text(
+        serde_json::to_string(&doc).map_err(|e| CliError::Failure(e.to_string()))? + "\n",
+    ))
+}
+
+/// The table: a header naming the model, cushion, input and changes, each series' refined peak
+/// in words, and the columns.
+fn table(a: &FrfArgs, scenario: &Scenario, request: &FrfRequest, study: &FrfStudy) -> String {
+    let (quantity, series) = (request.quantity, &study.series);
+    let magnitude_unit = FrfStudy::magnitude_unit(request);
+    let amp_unit = amplitude_suffix(request);
     let peak_words = |p: &study_frf::SeriesPeak| {
         let mut t = format!(
             "{} at {} Hz (refined between the grid's samples)",
@@ -230,144 +349,57 @@ pub fn run(a: &FrfArgs) -> Result<Output, CliError> {
         }
         t
     };
-    match a.format.format {
-        Format::Json => {
-            let mut inputs = super::envelope::scenario_inputs(&a.model, loaded);
-            inputs.insert("input".into(), a.input.clone().into());
-            inputs.insert("output".into(), a.output.clone().into());
-            inputs.insert("relative_to".into(), a.relative_to.clone().into());
-            inputs.insert("quantity".into(), quantity.name().into());
-            inputs.insert(
-                "band_hz".into(),
-                serde_json::json!([a.band.fmin, a.band.fmax]),
+    let mut columns = vec![Column::number("frequency", "Hz").key()];
+    for s in series {
+        let c = column(s);
+        columns.push(Column::number_keyed(
+            &format!("{c}_magnitude{magnitude_unit}"),
+            &format!("{c} |H|"),
+            magnitude_si(magnitude_unit),
+        ));
+        columns.push(
+            Column::number_keyed(&format!("{c}_phase_deg"), &format!("{c} phase"), "deg")
+                .droppable(1),
+        );
+        if s.amplitude.is_some() {
+            columns.push(
+                Column::number_keyed(
+                    &format!("{c}_amplitude_{amp_unit}"),
+                    &format!("{c} amplitude"),
+                    quantity.unit(),
+                )
+                .droppable(2),
             );
-            inputs.insert("points".into(), a.band.points.into());
-            inputs.insert(
-                "spacing".into(),
-                format!("{:?}", a.band.spacing).to_lowercase().into(),
-            );
-            inputs.insert("amplitude_m".into(), amplitude_m.into());
-            inputs.insert("speed".into(), a.speed.clone().into());
-            let magnitude_si = match magnitude_si(magnitude_unit) {
-                "" => "1".to_string(),
-                u => u.to_string(),
-            };
-            let units = super::envelope::units(&[
-                ("frequency_hz", "Hz"),
-                ("magnitude", magnitude_si.as_str()),
-                ("phase_deg", "deg"),
-                ("amplitude", quantity.unit()),
-                ("peak.frequency_hz", "Hz"),
-                ("peak.magnitude", magnitude_si.as_str()),
-            ]);
-            let doc = FrfJson {
-                envelope: super::envelope::Envelope::new("frf", inputs, &units),
-                model: model.id().to_string(),
-                cushion: loaded.cushion.id.clone(),
-                input: a.input.clone(),
-                quantity: quantity.name(),
-                method: study.method.name(),
-                responses: study
-                    .series
-                    .into_iter()
-                    .map(|s| ResponseJson {
-                        peak: Peak {
-                            frequency_hz: s.peak.frequency_hz,
-                            magnitude: s.peak.magnitude,
-                            method: "refined",
-                        },
-                        grid_peak: a.grid_peak.then_some(Peak {
-                            frequency_hz: s.peak.grid.0,
-                            magnitude: s.peak.grid.1,
-                            method: "grid",
-                        }),
-                        output: s.output_id,
-                        relative_to: s.relative_to_id,
-                        magnitude: s.magnitude,
-                        phase_deg: s.phase_deg,
-                        amplitude: s.amplitude,
-                    })
-                    .collect(),
-                frequency_hz,
-            };
-            Ok(Output::Text(
-                serde_json::to_string(&doc).map_err(|e| CliError::Failure(e.to_string()))? + "\n",
-            ))
-        }
-        fmt => {
-            let series = study.series;
-            let mut header = vec!["frequency_hz".to_string()];
-            for s in &series {
-                let c = column(s);
-                header.push(format!("{c}_magnitude{magnitude_unit}"));
-                header.push(format!("{c}_phase_deg"));
-                if s.amplitude.is_some() {
-                    header.push(format!("{c}_amplitude_{amp_unit}"));
-                }
-            }
-            if fmt == Format::Csv {
-                // The series move into the table: no copy of the columns.
-                let mut columns = vec![frequency_hz];
-                for s in series {
-                    columns.push(s.magnitude);
-                    columns.push(s.phase_deg);
-                    columns.extend(s.amplitude);
-                }
-                return Ok(Output::Csv(NumericCsv::new(header, columns)?));
-            }
-            let mut columns = vec![Column::number("frequency", "Hz").key()];
-            for s in &series {
-                let c = column(s);
-                columns.push(Column::number_keyed(
-                    &format!("{c}_magnitude{magnitude_unit}"),
-                    &format!("{c} |H|"),
-                    magnitude_si(magnitude_unit),
-                ));
-                columns.push(
-                    Column::number_keyed(&format!("{c}_phase_deg"), &format!("{c} phase"), "deg")
-                        .droppable(1),
-                );
-                if s.amplitude.is_some() {
-                    columns.push(
-                        Column::number_keyed(
-                            &format!("{c}_amplitude_{amp_unit}"),
-                            &format!("{c} amplitude"),
-                            quantity.unit(),
-                        )
-                        .droppable(2),
-                    );
-                }
-            }
-            let mut table = Table::new(columns);
-            for i in 0..frequency_hz.len() {
-                let mut r: Vec<Cell> = vec![frequency_hz[i].into()];
-                for s in &series {
-                    r.push(s.magnitude[i].into());
-                    r.push(s.phase_deg[i].into());
-                    if let Some(amp) = &s.amplitude {
-                        r.push(amp[i].into());
-                    }
-                }
-                table.push(r);
-            }
-            let mut text = format!(
-                "# model {}, cushion {}, input {}, {}\n",
-                model.id(),
-                loaded.cushion.id,
-                a.input,
-                quantity.name()
-            );
-            text.push_str(&super::rank_cmd::changes_line(&a.model.set));
-            for s in &series {
-                text.push_str(&format!(
-                    "# peak of {}: {}\n",
-                    column(s),
-                    peak_words(&s.peak)
-                ));
-            }
-            Ok(Output::Text(text + &table.render(a.format.wide)))
         }
     }
+    let mut table = Table::new(columns);
+    for (i, &f) in study.frequency_hz.iter().enumerate() {
+        let mut r: Vec<Cell> = vec![f.into()];
+        for s in series {
+            r.push(s.magnitude[i].into());
+            r.push(s.phase_deg[i].into());
+            if let Some(amp) = &s.amplitude {
+                r.push(amp[i].into());
+            }
+        }
+        table.push(r);
+    }
+    let mut text = format!(
+        "# model {}, cushion {}, input {}, {}\n",
+        scenario.model.id(),
+        scenario.cushion.id,
+        a.input,
+        quantity.name()
+    );
+    text.push_str(&super::rank_cmd::changes_line(&a.model.set));
+    for s in series {
+        text.push_str(&format!(
+            "# peak of {}: {}\n",
+            column(s),
+            peak_words(&s.peak)
+        ));
+    }
+    text + &table.render(a.format.wide)
 }
 
 #[derive(Args, Debug)]
