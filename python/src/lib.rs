@@ -843,15 +843,9 @@ fn simulate(r: &Request) -> cushionopt::error::Result<Answer> {
     }
     let mut responses = Vec::new();
     for s in t.responses {
-        // Accelerations are judged as ISO 2631-1 judges a seat record, from rest (as the
-        // command line's simulate does): Wk, no mean removed.
+        // Accelerations are judged as ISO 2631-1 judges a seat record.
         let exposure = if quantity == Quantity::Acceleration {
-            let e = cushionopt::exposure::evaluate(
-                &s.values,
-                t.sample_rate_hz,
-                cushionopt::exposure::ChannelWeighting::Wk,
-                cushionopt::exposure::Options { remove_mean: false },
-            )?;
+            let e = study::simulate::acceleration_exposure(&s.values, t.sample_rate_hz)?;
             serde_json::to_value(&e).expect("an exposure serialises")
         } else {
             Value::Null

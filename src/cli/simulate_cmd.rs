@@ -11,7 +11,8 @@ use cushionopt::model::Model;
 use cushionopt::response::time::InitialState;
 use cushionopt::response::Quantity;
 use cushionopt::study::simulate::{
-    contact_flights, contact_warnings, simulate, Contact, Contacts, SimulateOptions, TimeResponse,
+    acceleration_exposure, contact_flights, contact_warnings, simulate, Contact, Contacts,
+    SimulateOptions, TimeResponse,
 };
 use cushionopt::study::Scenario;
 use serde::Serialize;
@@ -469,9 +470,9 @@ pub fn run(a: &SimulateArgs) -> Result<Output, CliError> {
         }
     }
     let unit = quantity.unit().replace('/', "_");
-    // Accelerations are judged as ISO 2631-1 judges a seat record: vertical, Wk, from rest (the
-    // simulation starts at equilibrium, so no mean is removed). CSV prints no metric, only the
-    // evaluation's warnings and refusals: a record that has none is not filtered for nothing.
+    // Accelerations are judged as ISO 2631-1 judges a seat record (`acceleration_exposure`). CSV
+    // prints no metric, only the evaluation's warnings and refusals: a record that has none is
+    // not filtered for nothing.
     let csv = matches!(a.format.format, Format::Csv);
     let exposures: Vec<Option<cushionopt::exposure::Exposure>> = r
         .responses
@@ -486,14 +487,7 @@ pub fn run(a: &SimulateArgs) -> Result<Output, CliError> {
                 output::check_all_finite(&s.values, "the time response")?;
             }
             judged
-                .then(|| {
-                    cushionopt::exposure::evaluate(
-                        &s.values,
-                        r.sample_rate_hz,
-                        cushionopt::exposure::ChannelWeighting::Wk,
-                        cushionopt::exposure::Options { remove_mean: false },
-                    )
-                })
+                .then(|| acceleration_exposure(&s.values, r.sample_rate_hz))
                 .transpose()
                 .map_err(CliError::from)
         })

@@ -341,6 +341,23 @@ fn spells(v: &[f64], level: f64, h: f64, above: bool) -> Vec<(f64, f64)> {
     out
 }
 
+/// The ISO 2631-1 exposure of a simulated acceleration `values_m_s2` sampled at
+/// `sample_rate_hz`, judged as the standard judges a seat record: vertical (Wk), and with no mean
+/// removed (a run from rest or from the static equilibrium has no sensor offset; the mean of a
+/// simulated acceleration is its velocity change over the run's duration, about zero). What the
+/// evaluation refuses (too short a record, a rate below the filters') is refused as bad input.
+pub fn acceleration_exposure(
+    values_m_s2: &[f64],
+    sample_rate_hz: f64,
+) -> Result<crate::exposure::Exposure> {
+    Ok(crate::exposure::evaluate(
+        values_m_s2,
+        sample_rate_hz,
+        crate::exposure::ChannelWeighting::Wk,
+        crate::exposure::Options { remove_mean: false },
+    )?)
+}
+
 /// Checks a travel speed (m/s): the one check of every study,
 /// [`crate::load::road::check_speed_m_s`] (positive, finite and within
 /// [`crate::model::ranges::SPEED_M_S`]).
