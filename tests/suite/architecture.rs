@@ -194,19 +194,22 @@ fn stage_of(module: &str) -> Option<usize> {
     STAGES.iter().position(|s| s.contains(&module))
 }
 
+/// The lines of code of a file with their line index from 0, trimmed, without comments (whole
+/// comment lines, and a trailing ` //` comment), up to its test modules (which come last).
+fn code_lines(text: &str) -> impl Iterator<Item = (usize, &str)> {
+    text.lines()
+        .map(str::trim_start)
+        .enumerate()
+        .take_while(|(_, code)| !code.starts_with("#[cfg(test)]"))
+        .filter(|(_, code)| !code.starts_with("//"))
+        .map(|(n, code)| (n, code.split(" //").next().unwrap_or(code)))
+}
+
 /// The top-level modules `text` names as `crate::name` outside comments and test modules, each
 /// with its first line.
 fn crate_edges(text: &str) -> Vec<(String, usize)> {
     let mut out: Vec<(String, usize)> = Vec::new();
-    for (n, line) in text.lines().enumerate() {
-        let code = line.trim_start();
-        if code.starts_with("#[cfg(test)]") {
-            break; // test modules come last in a file
-        }
-        if code.starts_with("//") {
-            continue;
-        }
-        let code = code.split(" //").next().unwrap_or(code);
+    for (n, code) in code_lines(text) {
         for (at, _) in code.match_indices("crate::") {
             let before = code[..at].chars().next_back();
             if before.is_some_and(|c| c.is_alphanumeric() || c == '_') {
@@ -378,15 +381,7 @@ fn module_of(relative: &Path) -> Vec<String> {
 /// outside comments and test modules, resolved to absolute paths (not yet to files).
 fn module_uses(text: &str, me: &[String]) -> Vec<Vec<String>> {
     let mut out = Vec::new();
-    for line in text.lines() {
-        let code = line.trim_start();
-        if code.starts_with("#[cfg(test)]") {
-            break; // test modules come last in a file
-        }
-        if code.starts_with("//") {
-            continue;
-        }
-        let code = code.split(" //").next().unwrap_or(code);
+    for (_, code) in code_lines(text) {
         for start in ["crate::", "super::"] {
             for (at, _) in code.match_indices(start) {
                 let before = code[..at].chars().next_back();
