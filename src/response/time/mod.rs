@@ -496,15 +496,7 @@ impl TimeIntegrator {
             .collect();
         let (distinct, group_of) = distinct_inputs(ground);
         let signals: Vec<&[f64]> = distinct.iter().map(|&d| ground.samples[d]).collect();
-        let hot = hot_loop(m, &coeff, &group_of, &signals, run.samples);
-        // Real poles first, then one of each pair, as the hot loop's tables hold them.
-        let (real, pairs): (Vec<usize>, Vec<usize>) =
-            (0..eta.len()).partition(|&r| m.lambda[r].im == 0.0);
-        let start = ModalState {
-            re: lanes(real.iter().map(|&r| eta[r].re)),
-            pr: lanes(pairs.iter().map(|&r| eta[r].re)),
-            pi: lanes(pairs.iter().map(|&r| eta[r].im)),
-        };
+        let (hot, start) = hot_loop(m, &eta, &coeff, &group_of, &signals, run.samples);
         let mut result = hot.run(start, outputs.len());
         // M⁻¹ f(t_k) of the outputs on ground links, added after the modal sum.
         if run.quantity == Quantity::Acceleration {
@@ -610,16 +602,17 @@ fn distinct_inputs(ground: &GroundMotion<'_>) -> (Vec<usize>, Vec<usize>) {
 /// The hot loop's tables from the modal map `m`: real poles in real arithmetic (their shapes
 /// and coordinates are real), pairs in complex with real and imaginary parts apart, each in
 /// lane groups, the inputs with the same samples merged (`group_of`, one group per signal of
-/// `signals`), and each output's coefficients `coeff[j][r]`. The loop is then a few
-/// multiply-adds per mode and sample over contiguous arrays, the modes of one sample independent
-/// of each other.
+/// `signals`), and each output's coefficients `coeff[j][r]`; and the start `eta` in the same
+/// layout. The loop is then a few multiply-adds per mode and sample over contiguous arrays, the
+/// modes of one sample independent of each other.
 fn hot_loop<'a>(
     m: &Modal,
+    eta: &[Complex64],
     coeff: &[Vec<Complex64>],
     group_of: &[usize],
     signals: &'a [&'a [f64]],
     samples: usize,
-) -> HotLoop<'a> {
+) -> (HotLoop<'a>, ModalState) {
     let groups = signals.len();
     let count = m.decay.len();
     let merged = |table: &Vec<Vec<Complex64>>, r: usize, group: usize| -> Complex64 {
@@ -655,7 +648,12 @@ fn hot_loop<'a>(
                 .collect()
         })
         .collect();
-    HotLoop {
+    let start = ModalState {
+        re: lanes(real.iter().map(|&r| eta[r].re)),
+        pr: lanes(pairs.iter().map(|&r| eta[r].re)),
+        pi: lanes(pairs.iter().map(|&r| eta[r].im)),
+    };
+    let hot = HotLoop {
         decay_re: lanes(real.iter().map(|&r| m.decay[r].re)),
         decay_r: lanes(pairs.iter().map(|&r| m.decay[r].re)),
         decay_i: lanes(pairs.iter().map(|&r| m.decay[r].im)),
@@ -671,7 +669,8 @@ fn hot_loop<'a>(
         feed,
         signals,
         samples,
-    }
+    };
+    (hot, start)
 }
 
 /// The fast path's recurrences, for callers that fuse their own processing of the outputs (the
