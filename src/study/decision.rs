@@ -597,10 +597,6 @@ fn seat_reference(
 /// The decision for a ranking, in words (see the module docs).
 pub fn decide(r: &DecisionRequest) -> Result<Decision> {
     let ev = r.evaluator;
-    let names = ev.names();
-    let objectives = &ev.objectives;
-    let n = r.scenario.catalog.cushions.len();
-    let name_of = |i: usize| r.scenario.catalog.cushions[i].name.clone();
     let bad = implausible(r.scenario)?;
     let is_bad = |i: usize| bad.iter().any(|(j, _)| *j == i);
 
@@ -610,44 +606,14 @@ pub fn decide(r: &DecisionRequest) -> Result<Decision> {
         .iter()
         .filter(|x| x.feasibility.feasible() && !is_bad(x.cushion))
         .collect();
-    // The pick: the ranking's first candidate; when an implausible cushion stood among the
-    // feasible ones, the compromise is worked out again without it (its values would stretch
-    // every shortfall).
     let distorted = r
         .ranking
         .iter()
         .any(|x| x.feasibility.feasible() && is_bad(x.cushion));
-    let pick: Option<&RankedCushion> = if distorted && names.len() > 1 && candidates.len() > 1 {
-        let values: Vec<Vec<f64>> = candidates.iter().map(|x| x.objectives.clone()).collect();
-        let ranks = crate::design::pareto::pareto_ranks(&values);
-        let weights: Vec<f64> = if r.weights.is_empty() {
-            vec![1.0; names.len()]
-        } else {
-            r.weights.to_vec()
-        };
-        let front: Vec<usize> = (0..values.len()).filter(|&i| ranks[i] == 1).collect();
-        let front_values: Vec<Vec<f64>> = front.iter().map(|&i| values[i].clone()).collect();
-        crate::design::compromise::compromise(&front_values, &weights)?
-            .map(|c| candidates[front[c.index]])
-    } else {
-        candidates.first().copied()
-    };
+    let pick = pick_in_stock(r, &candidates, distorted)?;
 
     // Warnings first.
-    let mut warnings: Vec<String> = bad
-        .iter()
-        .map(|(i, why)| {
-            format!(
-                "{} is not considered: {why}. Its figures cannot be trusted until the catalogue is corrected.",
-                name_of(*i)
-            )
-        })
-        .collect();
-    for w in
-        crate::study::plausibility::route_warnings(r.scenario, ev.route.as_ref().map(|s| &s.route))
-    {
-        warnings.push(format!("{}. Fix: {}.", capitalise(&w.message), w.hint));
-    }
+    let warnings = warnings(r, &bad);
 
     let title = match &r.client {
         Some(c) => format!("Cushion decision for client {}", c.id),
@@ -658,88 +624,218 @@ pub fn decide(r: &DecisionRequest) -> Result<Decision> {
         .to_string();
     let setting = setting_words(ev);
 
-    // Per objective: the best in stock among the candidates.
     let paper = paper_ranges(ev);
+    let current: Option<&RankedCushion> = r
+        .client
+        .and_then(|c| c.current)
+        .and_then(|i| r.ranking.iter().find(|x| x.cushion == i));
+    let standing = Standing {
+        candidates,
+        pick,
+        current,
+    };
+    let (key_figures, seat_weighted_m_s2) = key_figures(r, &standing, &paper)?;
+
+    let lead = lead(r, &standing, &key_figures, &setting);
+    let excluded = excluded(r, &bad);
+    let client = r
+        .client
+        .map(|c| client_sentence(r, c, &standing, &excluded));
+
+    Ok(Decision {
+        title,
+        scope,
+        client,
+        warnings,
+        pick: pick.map(|p| p.cushion),
+        lead,
+        setting,
+        key_figures,
+        excluded,
+        seat_weighted_m_s2,
+    })
+}
+
+/// The cushions a decision is about: those that can be picked, the pick and the client's current
+/// cushion, each as ranked.
+struct Standing<'a> {
+    /// The feasible and plausible cushions, in the ranking's order.
+    candidates: Vec<&'a RankedCushion>,
+    /// The pick in stock, when a cushion can be picked.
+    pick: Option<&'a RankedCushion>,
+    /// The client's current cushion, when there is a client with one.
+    current: Option<&'a RankedCushion>,
+}
+
+/// A catalogue cushion's name.
+fn cushion_name(r: &DecisionRequest, i: usize) -> String {
+    r.scenario.catalog.cushions[i].name.clone()
+}
+
+/// The pick in stock: the ranking's first candidate; when an implausible cushion stood among the
+/// feasible ones (`distorted`), the compromise worked out again without it (its values would
+/// stretch every shortfall).
+fn pick_in_stock<'a>(
+    r: &DecisionRequest,
+    candidates: &[&'a RankedCushion],
+    distorted: bool,
+) -> Result<Option<&'a RankedCushion>> {
+    let n_objectives = r.evaluator.names().len();
+    if distorted && n_objectives > 1 && candidates.len() > 1 {
+        let values: Vec<Vec<f64>> = candidates.iter().map(|x| x.objectives.clone()).collect();
+        let ranks = crate::design::pareto::pareto_ranks(&values);
+        let weights: Vec<f64> = if r.weights.is_empty() {
+            vec![1.0; n_objectives]
+        } else {
+            r.weights.to_vec()
+        };
+        let front: Vec<usize> = (0..values.len()).filter(|&i| ranks[i] == 1).collect();
+        let front_values: Vec<Vec<f64>> = front.iter().map(|&i| values[i].clone()).collect();
+        Ok(
+            crate::design::compromise::compromise(&front_values, &weights)?
+                .map(|c| candidates[front[c.index]]),
+        )
+    } else {
+        Ok(candidates.first().copied())
+    }
+}
+
+/// The warnings the reader must see before the figures: the implausible cushions left out, then
+/// a route's curbs and steps on a model without wheels.
+fn warnings(r: &DecisionRequest, bad: &[(usize, String)]) -> Vec<String> {
+    let mut warnings: Vec<String> = bad
+        .iter()
+        .map(|(i, why)| {
+            format!(
+                "{} is not considered: {why}. Its figures cannot be trusted until the catalogue is corrected.",
+                cushion_name(r, *i)
+            )
+        })
+        .collect();
+    for w in crate::study::plausibility::route_warnings(
+        r.scenario,
+        r.evaluator.route.as_ref().map(|s| &s.route),
+    ) {
+        warnings.push(format!("{}. Fix: {}.", capitalise(&w.message), w.hint));
+    }
+    warnings
+}
+
+/// A decision's key figures, and the seat's weighted r.m.s. of each ranked cushion (catalogue
+/// index, m/s²) when the seat's reference row is among them.
+type KeyFigures = (Vec<KeyFigure>, Vec<(usize, f64)>);
+
+/// The key figures of the pick, one per objective against the best in stock among the
+/// candidates, then the seat's reference row when there is one, with the seat's values; none
+/// without a pick.
+fn key_figures(
+    r: &DecisionRequest,
+    standing: &Standing,
+    paper: &[Option<(f64, f64)>],
+) -> Result<KeyFigures> {
+    let Some(p) = standing.pick else {
+        return Ok((Vec::new(), Vec::new()));
+    };
+    let candidates = &standing.candidates;
+    let current = standing.current;
+    // Per objective: the best in stock among the candidates.
     let best_of = |j: usize| -> Option<&RankedCushion> {
         candidates
             .iter()
             .copied()
             .min_by(|a, b| a.objectives[j].total_cmp(&b.objectives[j]))
     };
-    let current: Option<&RankedCushion> = r
-        .client
-        .and_then(|c| c.current)
-        .and_then(|i| r.ranking.iter().find(|x| x.cushion == i));
     let mut key_figures = Vec::new();
     let mut seat_weighted_m_s2 = Vec::new();
-    if let Some(p) = pick {
-        for (j, o) in objectives.iter().enumerate() {
-            let unit = o.unit();
-            let b = best_of(j).expect("the pick is a candidate");
-            let (pv, bv) = (p.objectives[j], b.objectives[j]);
-            let words = plain_words(o.name());
-            let (against_best, against_best_short) = if p.cushion == b.cushion || pv <= bv {
+    for (j, o) in r.evaluator.objectives.iter().enumerate() {
+        let unit = o.unit();
+        let b = best_of(j).expect("the pick is a candidate");
+        let (pv, bv) = (p.objectives[j], b.objectives[j]);
+        let words = plain_words(o.name());
+        let (against_best, against_best_short) = against_best(r, (p, pv), (b, bv), unit, &words);
+        key_figures.push(KeyFigure {
+            name: o.name().to_string(),
+            words,
+            unit: match human_unit(unit).1 {
+                "-" => String::new(),
+                u => u.to_string(),
+            },
+            pick: show_value(unit, pv),
+            pick_band: band_words(o.name(), pv),
+            current: current.map(|c| {
                 (
-                    format!("the best in stock on {words}"),
-                    "the best".to_string(),
+                    show_value(unit, c.objectives[j]),
+                    band_words(o.name(), c.objectives[j]),
                 )
-            } else if unit == "m" {
-                let mm = crate::units::significant((pv - bv) * 1e3, 2);
-                (
-                    format!(
-                        "{mm} mm more {words} than the least in stock ({})",
-                        name_of(b.cushion)
-                    ),
-                    format!("{mm} mm more"),
-                )
-            } else {
-                let pct = 100.0 * (pv - bv) / bv.abs().max(1e-300);
-                let pct = if pct < 10.0 {
-                    format!("{pct:.1}")
-                } else {
-                    format!("{pct:.0}")
-                };
-                (
-                    format!(
-                        "{pct} % more {words} than the best in stock ({})",
-                        name_of(b.cushion)
-                    ),
-                    format!("{pct} % more"),
-                )
-            };
-            key_figures.push(KeyFigure {
-                name: o.name().to_string(),
-                words,
-                unit: match human_unit(unit).1 {
-                    "-" => String::new(),
-                    u => u.to_string(),
-                },
-                pick: show_value(unit, pv),
-                pick_band: band_words(o.name(), pv),
-                current: current.map(|c| {
-                    (
-                        show_value(unit, c.objectives[j]),
-                        band_words(o.name(), c.objectives[j]),
-                    )
-                }),
-                best_name: name_of(b.cushion),
-                best: show_value(unit, bv),
-                against_best,
-                against_best_short,
-                reference: reference(o.name(), unit, paper[j]),
-                for_reference: false,
-            });
-        }
-        if let Some((seat, values)) = seat_reference(r, &candidates, p, current)? {
-            key_figures.push(seat);
-            seat_weighted_m_s2 = values;
-        }
+            }),
+            best_name: cushion_name(r, b.cushion),
+            best: show_value(unit, bv),
+            against_best,
+            against_best_short,
+            reference: reference(o.name(), unit, paper[j]),
+            for_reference: false,
+        });
     }
+    if let Some((seat, values)) = seat_reference(r, candidates, p, current)? {
+        key_figures.push(seat);
+        seat_weighted_m_s2 = values;
+    }
+    Ok((key_figures, seat_weighted_m_s2))
+}
 
-    // The lead.
+/// The pick's value of one objective against the best in stock's, in words and short: the best,
+/// so many mm more (a length), or so many % more.
+fn against_best(
+    r: &DecisionRequest,
+    (p, pv): (&RankedCushion, f64),
+    (b, bv): (&RankedCushion, f64),
+    unit: &str,
+    words: &str,
+) -> (String, String) {
+    if p.cushion == b.cushion || pv <= bv {
+        (
+            format!("the best in stock on {words}"),
+            "the best".to_string(),
+        )
+    } else if unit == "m" {
+        let mm = crate::units::significant((pv - bv) * 1e3, 2);
+        (
+            format!(
+                "{mm} mm more {words} than the least in stock ({})",
+                cushion_name(r, b.cushion)
+            ),
+            format!("{mm} mm more"),
+        )
+    } else {
+        let pct = 100.0 * (pv - bv) / bv.abs().max(1e-300);
+        let pct = if pct < 10.0 {
+            format!("{pct:.1}")
+        } else {
+            format!("{pct:.0}")
+        };
+        (
+            format!(
+                "{pct} % more {words} than the best in stock ({})",
+                cushion_name(r, b.cushion)
+            ),
+            format!("{pct} % more"),
+        )
+    }
+}
+
+/// The lead: the pick and why in a few sentences, or why no cushion can be picked.
+fn lead(
+    r: &DecisionRequest,
+    standing: &Standing,
+    key_figures: &[KeyFigure],
+    setting: &str,
+) -> String {
+    let names = r.evaluator.names();
+    let objectives = &r.evaluator.objectives;
+    let n = r.scenario.catalog.cushions.len();
     let limits: Vec<String> = r.constraints.iter().map(|c| c.describe()).collect();
     let mut lead = String::new();
-    match pick {
+    match standing.pick {
         None => {
             lead.push_str(&format!(
                 "None of the {n} cushions in {} can be picked: {}.",
@@ -765,7 +861,7 @@ pub fn decide(r: &DecisionRequest) -> Result<Decision> {
                     .count();
                 format!(", {feasible} meet the limits ({})", limits.join(", "))
             };
-            let pick_name = name_of(p.cushion);
+            let pick_name = cushion_name(r, p.cushion);
             if names.len() == 1 {
                 lead.push_str(&format!(
                     "Of the {n} cushions in {}{within}, {pick_name} is best in stock by {} ({}) {setting}.",
@@ -774,7 +870,11 @@ pub fn decide(r: &DecisionRequest) -> Result<Decision> {
                     show_value(objectives[0].unit(), p.objectives[0]),
                 ));
             } else {
-                let front = candidates.iter().filter(|x| x.pareto_rank == 1).count();
+                let front = standing
+                    .candidates
+                    .iter()
+                    .filter(|x| x.pareto_rank == 1)
+                    .count();
                 lead.push_str(&format!(
                     "Of the {n} cushions in {}{within}, {front} {} non-dominated (no other is better on every one of {}). \
                      The pick in stock is {pick_name}: among the cushions that can be picked it falls least far behind the \
@@ -799,8 +899,12 @@ pub fn decide(r: &DecisionRequest) -> Result<Decision> {
             }
         }
     }
+    lead
+}
 
-    // Excluded cushions.
+/// The cushions left out of the pick, in the ranking's order: the implausible ones, and those
+/// that break a limit (borderline when every broken limit is crossed within the uncertainty).
+fn excluded(r: &DecisionRequest, bad: &[(usize, String)]) -> Vec<Excluded> {
     let mut excluded = Vec::new();
     for x in r.ranking {
         if let Some((_, why)) = bad.iter().find(|(i, _)| *i == x.cushion) {
@@ -818,110 +922,111 @@ pub fn decide(r: &DecisionRequest) -> Result<Decision> {
             });
         }
     }
+    excluded
+}
 
-    // The client's sentence: the current cushion's broken limit first.
-    let client = r.client.map(|c| {
-        let mut who = match c.body_mass_kg {
-            Some(kg) => format!(
-                "For client {} ({} kg)",
-                c.id,
-                crate::units::significant(kg, 3)
-            ),
-            None => format!("For client {}", c.id),
-        };
-        if let Some(sweep) = &ev.route {
-            let route = &sweep.route;
-            who.push_str(&format!(
-                " on the route {} ({} trip{} a day)",
-                route.name.as_deref().unwrap_or(&route.source),
-                crate::units::significant(route.trips_per_day, 4),
-                if route.trips_per_day == 1.0 { "" } else { "s" }
+/// The client's sentence: who and where they ride, the current cushion's broken limit first,
+/// then what switching to the pick changes.
+fn client_sentence(
+    r: &DecisionRequest,
+    c: ClientContext,
+    standing: &Standing,
+    excluded: &[Excluded],
+) -> String {
+    let mut who = match c.body_mass_kg {
+        Some(kg) => format!(
+            "For client {} ({} kg)",
+            c.id,
+            crate::units::significant(kg, 3)
+        ),
+        None => format!("For client {}", c.id),
+    };
+    if let Some(sweep) = &r.evaluator.route {
+        let route = &sweep.route;
+        who.push_str(&format!(
+            " on the route {} ({} trip{} a day)",
+            route.name.as_deref().unwrap_or(&route.source),
+            crate::units::significant(route.trips_per_day, 4),
+            if route.trips_per_day == 1.0 { "" } else { "s" }
+        ));
+    }
+    let Some(p) = standing.pick else {
+        return format!("{who}, no cushion in stock can be picked (see below).");
+    };
+    let pick_name = cushion_name(r, p.cushion);
+    let Some(cur) = standing.current else {
+        return format!("{who}, the pick in stock is {pick_name}.");
+    };
+    let cur_name = cushion_name(r, cur.cushion);
+    let mut s = who;
+    if let Some(e) = excluded.iter().find(|e| e.cushion == cur.cushion) {
+        if e.borderline {
+            s.push_str(&format!(
+                ", the current cushion, {cur_name}, is {}: a reason to look at a change, not a proof that one is needed.",
+                e.why
+            ));
+        } else if e.why.starts_with("implausible") {
+            s.push_str(&format!(
+                ", the current cushion, {cur_name}, cannot be judged: its catalogue values are implausible."
+            ));
+        } else {
+            s.push_str(&format!(
+                ", the current cushion, {cur_name}, breaks a limit: {}. That is the reason to change.",
+                e.why
             ));
         }
-        let Some(p) = pick else {
-            return format!("{who}, no cushion in stock can be picked (see below).");
-        };
-        let pick_name = name_of(p.cushion);
-        let Some(cur) = current else {
-            return format!("{who}, the pick in stock is {pick_name}.");
-        };
-        let cur_name = name_of(cur.cushion);
-        let mut s = who;
-        if let Some(e) = excluded.iter().find(|e| e.cushion == cur.cushion) {
-            if e.borderline {
-                s.push_str(&format!(
-                    ", the current cushion, {cur_name}, is {}: a reason to look at a change, not a proof that one is needed.",
-                    e.why
-                ));
-            } else if e.why.starts_with("implausible") {
-                s.push_str(&format!(
-                    ", the current cushion, {cur_name}, cannot be judged: its catalogue values are implausible."
-                ));
-            } else {
-                s.push_str(&format!(
-                    ", the current cushion, {cur_name}, breaks a limit: {}. That is the reason to change.",
-                    e.why
-                ));
-            }
-        } else if cur.cushion == p.cushion {
-            return format!("{s}, the current cushion, {pick_name}, is already the pick in stock.");
-        } else {
-            s.push(',');
-        }
-        let changes: Vec<String> = objectives
-            .iter()
-            .enumerate()
-            .map(|(j, o)| {
-                let (a, b) = (cur.objectives[j], p.objectives[j]);
-                let words = plain_words(o.name());
-                if o.unit() == "m" {
-                    let mm = 1000.0 * (b - a);
-                    let amount = crate::units::significant(mm.abs(), 2);
-                    if mm >= 0.0 {
-                        format!("adds {amount} mm of {} ({words})", o.name())
-                    } else {
-                        format!("takes {amount} mm off {} ({words})", o.name())
-                    }
-                } else {
-                    let pct = if a != 0.0 {
-                        100.0 * (b - a) / a.abs()
-                    } else {
-                        0.0
-                    };
-                    if pct <= 0.0 {
-                        format!("lowers {} by {:.0} % ({words})", o.name(), pct.abs())
-                    } else {
-                        format!("raises {} by {:.0} % ({words}: worse)", o.name(), pct)
-                    }
-                }
-            })
-            .collect();
-        let list = match changes.len() {
-            0 => String::new(),
-            1 => changes[0].clone(),
-            k => format!("{} and {}", changes[..k - 1].join(", "), changes[k - 1]),
-        };
-        if s.ends_with(',') {
-            format!("{s} switching from {cur_name} to {pick_name} (the pick in stock) {list}.")
-        } else {
-            format!(" {s} Switching to {pick_name} (the pick in stock) {list}.")
-                .trim_start()
-                .to_string()
-        }
-    });
+    } else if cur.cushion == p.cushion {
+        return format!("{s}, the current cushion, {pick_name}, is already the pick in stock.");
+    } else {
+        s.push(',');
+    }
+    let changes = switch_changes(r, cur, p);
+    let list = match changes.len() {
+        0 => String::new(),
+        1 => changes[0].clone(),
+        k => format!("{} and {}", changes[..k - 1].join(", "), changes[k - 1]),
+    };
+    if s.ends_with(',') {
+        format!("{s} switching from {cur_name} to {pick_name} (the pick in stock) {list}.")
+    } else {
+        format!(" {s} Switching to {pick_name} (the pick in stock) {list}.")
+            .trim_start()
+            .to_string()
+    }
+}
 
-    Ok(Decision {
-        title,
-        scope,
-        client,
-        warnings,
-        pick: pick.map(|p| p.cushion),
-        lead,
-        setting,
-        key_figures,
-        excluded,
-        seat_weighted_m_s2,
-    })
+/// What switching from the current cushion to the pick changes on each objective, in words: mm
+/// added or taken off a length, a percentage lowered or raised otherwise.
+fn switch_changes(r: &DecisionRequest, cur: &RankedCushion, p: &RankedCushion) -> Vec<String> {
+    r.evaluator
+        .objectives
+        .iter()
+        .enumerate()
+        .map(|(j, o)| {
+            let (a, b) = (cur.objectives[j], p.objectives[j]);
+            let words = plain_words(o.name());
+            if o.unit() == "m" {
+                let mm = 1000.0 * (b - a);
+                let amount = crate::units::significant(mm.abs(), 2);
+                if mm >= 0.0 {
+                    format!("adds {amount} mm of {} ({words})", o.name())
+                } else {
+                    format!("takes {amount} mm off {} ({words})", o.name())
+                }
+            } else {
+                let pct = if a != 0.0 {
+                    100.0 * (b - a) / a.abs()
+                } else {
+                    0.0
+                };
+                if pct <= 0.0 {
+                    format!("lowers {} by {:.0} % ({words})", o.name(), pct.abs())
+                } else {
+                    format!("raises {} by {:.0} % ({words}: worse)", o.name(), pct)
+                }
+            }
+        })
+        .collect()
 }
 
 fn capitalise(s: &str) -> String {
