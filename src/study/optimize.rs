@@ -182,7 +182,77 @@ pub(crate) fn optimize_model(
     front: &FrontSpec,
     progress: &dyn Progress,
 ) -> Result<OptimizeStudy> {
-    let tolerance = front.options.tolerance;
+    check_front_and_grid(&front.options, search.grid)?;
+    check_bounds(&search.bounds)?;
+    let (evaluator, minimised, resolved) = search_evaluator(model, question, search)?;
+    check_search_work(
+        model,
+        search,
+        &evaluator,
+        minimised,
+        front.options.max_points,
+    )?;
+    let counter = Counter::new(progress, Stage::Optimising, None);
+    let count = |n: usize| counter.add(n);
+    let problem = Problem::new(
+        &evaluator,
+        (0..minimised).collect(),
+        search.bounds,
+        resolved,
+    )
+    .with_progress(&count);
+    let options = SearchOptions {
+        grid: crate::design::optimize::GridOptions {
+            points: search.grid,
+            ..Default::default()
+        },
+        front: front.options,
+        ..SearchOptions::default()
+    };
+    let mut outcome = problem
+        .solve(options)
+        .map_err(|e| limits_as_given(e, &search.constraints, &evaluator))?;
+    let weights = if front.weights.is_empty() {
+        vec![1.0; minimised]
+    } else {
+        front.weights.clone()
+    };
+    if minimised >= 2 {
+        crate::design::compromise::check_weights(&weights, minimised)?;
+        problem.refine_compromise(&mut outcome.front, &weights, &options)?;
+        outcome.optimum = outcome.front[0].clone();
+        outcome.evaluations = problem.evaluations();
+    }
+    let first_failure = problem.take_first_failure();
+    drop(problem);
+    refuse_unevaluated(&outcome, first_failure)?;
+    let values: Vec<Vec<f64>> = outcome
+        .front
+        .iter()
+        .map(|d| d.values[..minimised].to_vec())
+        .collect();
+    let (compromise, knee) = if minimised >= 2 {
+        (compromise(&values, &weights)?, knee(&values))
+    } else {
+        (None, None)
+    };
+    Ok(OptimizeStudy {
+        evaluator,
+        minimised,
+        outcome,
+        bounds: search.bounds,
+        constraints: search.constraints.clone(),
+        weights,
+        compromise,
+        knee,
+        front_tolerance: front.options.tolerance,
+    })
+}
+
+/// Refuses a front tolerance outside (0, 1), a front's point budget outside 2 to
+/// [`MAX_FRONT_POINTS`], and a grid outside [`GRID_POINTS`] per side.
+fn check_front_and_grid(front: &FrontOptions, grid: usize) -> Result<()> {
+    let tolerance = front.tolerance;
     if !(tolerance.is_finite() && tolerance > 0.0 && tolerance < 1.0) {
         return Err(InputError::new(format!(
             "the front tolerance must lie between 0 and 1, got {tolerance}"
@@ -191,7 +261,7 @@ pub(crate) fn optimize_model(
         .hint("it is the largest gap between neighbours as a fraction of the front's range; 0.014 by default")
         .into());
     }
-    let max_points = front.options.max_points;
+    let max_points = front.max_points;
     if !(2..=MAX_FRONT_POINTS).contains(&max_points) {
         return Err(InputError::new(if max_points < 2 {
             format!("a front needs at least its two ends, got a budget of {max_points} points")
@@ -204,16 +274,26 @@ pub(crate) fn optimize_model(
         .hint(format!("give 2 to {MAX_FRONT_POINTS}; 250 by default"))
         .into());
     }
-    if !(GRID_POINTS.0..=GRID_POINTS.1).contains(&search.grid) {
+    if !(GRID_POINTS.0..=GRID_POINTS.1).contains(&grid) {
         return Err(InputError::new(format!(
             "a grid of {} points per side is outside the {} to {} the global search uses",
-            search.grid, GRID_POINTS.0, GRID_POINTS.1
+            grid, GRID_POINTS.0, GRID_POINTS.1
         ))
         .at(Location::of(Input::Grid))
         .hint("give 3 to 401 points per side; 33 by default")
         .into());
     }
-    check_bounds(&search.bounds)?;
+    Ok(())
+}
+
+/// The evaluator of a search: the question's objectives (minimised) first, then those only
+/// constrained; how many are minimised; and the constraints by the evaluator's objective index.
+/// Refuses a limit on a catalogue column, which a designed cushion has no value for.
+fn search_evaluator(
+    model: &Model,
+    question: &ObjectiveQuestion,
+    search: &SearchSpec,
+) -> Result<(Evaluator, usize, Vec<Constraint>)> {
     let mut all = objectives_by_name(&question.names, model)?;
     let minimised = all.len();
     for c in &search.constraints {
@@ -250,6 +330,18 @@ pub(crate) fn optimize_model(
     if evaluator.needs_thickness() {
         evaluator.thickness_m = Some(check_thickness(search.thickness_m)?);
     }
+    Ok((evaluator, minimised, resolved))
+}
+
+/// Refuses a search whose estimated work is too long: the grid and the local searches or the
+/// front's points, and with a route the route's simulations.
+fn check_search_work(
+    model: &Model,
+    search: &SearchSpec,
+    evaluator: &Evaluator,
+    minimised: usize,
+    max_points: usize,
+) -> Result<()> {
     // The work: the grid, then the front's points or, for one objective, a local search from
     // each of the best grid points. With a route, those are read off the route's interpolant:
     // the route is simulated at the interpolant's first nodes and at every design returned (the
@@ -310,27 +402,14 @@ pub(crate) fn optimize_model(
         },
         "ask for fewer front points or a coarser grid, or evaluate a shorter route",
     )?;
-    let counter = Counter::new(progress, Stage::Optimising, None);
-    let count = |n: usize| counter.add(n);
-    let problem = Problem::new(
-        &evaluator,
-        (0..minimised).collect(),
-        search.bounds,
-        resolved,
-    )
-    .with_progress(&count);
-    let options = SearchOptions {
-        grid: crate::design::optimize::GridOptions {
-            points: search.grid,
-            ..Default::default()
-        },
-        front: front.options,
-        ..SearchOptions::default()
-    };
-    let mut outcome = problem.solve(options).map_err(|e| match e {
-        // Echo each limit in the unit it was given in.
+    Ok(())
+}
+
+/// A search's refusal with each limit echoed in the unit it was given in, not in SI.
+fn limits_as_given(e: Error, constraints: &[ConstraintSpec], evaluator: &Evaluator) -> Error {
+    match e {
         Error::Input(mut i) => {
-            for c in &search.constraints {
+            for c in constraints {
                 let unit = evaluator
                     .objectives
                     .iter()
@@ -347,20 +426,12 @@ pub(crate) fn optimize_model(
             Error::Input(i)
         }
         other => other,
-    })?;
-    let weights = if front.weights.is_empty() {
-        vec![1.0; minimised]
-    } else {
-        front.weights.clone()
-    };
-    if minimised >= 2 {
-        crate::design::compromise::check_weights(&weights, minimised)?;
-        problem.refine_compromise(&mut outcome.front, &weights, &options)?;
-        outcome.optimum = outcome.front[0].clone();
-        outcome.evaluations = problem.evaluations();
     }
-    let first_failure = problem.take_first_failure();
-    drop(problem);
+}
+
+/// Refuses an optimum or a front whose values are not all finite: the failures of the designs
+/// searched covered the box, and the first one (`first_failure`: k, c and its error) says why.
+fn refuse_unevaluated(outcome: &Outcome, first_failure: Option<(f64, f64, Error)>) -> Result<()> {
     for d in std::iter::once(&outcome.optimum).chain(&outcome.front) {
         if d.values.iter().any(|v| !v.is_finite()) {
             // The searches give a design that cannot be evaluated infinite values: a
@@ -385,27 +456,7 @@ pub(crate) fn optimize_model(
             });
         }
     }
-    let values: Vec<Vec<f64>> = outcome
-        .front
-        .iter()
-        .map(|d| d.values[..minimised].to_vec())
-        .collect();
-    let (compromise, knee) = if minimised >= 2 {
-        (compromise(&values, &weights)?, knee(&values))
-    } else {
-        (None, None)
-    };
-    Ok(OptimizeStudy {
-        evaluator,
-        minimised,
-        outcome,
-        bounds: search.bounds,
-        constraints: search.constraints.clone(),
-        weights,
-        compromise,
-        knee,
-        front_tolerance: tolerance,
-    })
+    Ok(())
 }
 
 /// A catalogue cushion placed against an optimum or a front.
