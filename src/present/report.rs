@@ -700,12 +700,7 @@ fn header_section(out: &mut String, r: &ReportData) {
 
 /// The decision: the client first, then the answer in words and in the units people read.
 fn decision_section(out: &mut String, r: &ReportData) {
-    let names = r.evaluator.names();
-    let objectives = &r.evaluator.objectives;
-    let extra = r.catalog.extra_field_names();
-    let extra_of = |c: &crate::design::catalog::Cushion| extra_cells(&extra, c);
     let d = &r.decision;
-    // The decision: the client first, then the answer in words and in the units people read.
     out.push_str("<section id=\"decision\"><h2>Decision</h2>");
     if let Some(sentence) = &d.client {
         let _ = write!(out, "<p class=\"lead client\">{}</p>", escape(sentence));
@@ -725,159 +720,16 @@ fn decision_section(out: &mut String, r: &ReportData) {
     let _ = write!(out, "<p class=\"lead\">{lead}</p>");
     let _ = write!(out, "<p class=\"scope\">{}</p>", escape(&d.scope));
     if let Some(name) = &pick_name {
-        // Key figures: the pick beside the client's current cushion and the best in stock.
-        out.push_str("<h3>Key figures</h3>");
-        let current = r
-            .decision
-            .key_figures
-            .first()
-            .and_then(|k| k.current.as_ref())
-            .is_some();
-        let current_name = r
-            .client_current
-            .map(|i| r.catalog.cushions[i].name.clone())
-            .unwrap_or_default();
-        let mut header = vec!["objective".to_string(), format!("{name} (pick)")];
-        if current {
-            header.push(format!("{current_name} (now)"));
-        }
-        header.extend([
-            "best in stock".to_string(),
-            "pick against it".to_string(),
-            "reference".to_string(),
-        ]);
-        let cell = |v: &str, band: &str| {
-            if band.is_empty() {
-                v.to_string()
-            } else {
-                format!("{v}: {band}")
-            }
-        };
-        let rows: Vec<Vec<String>> = d
-            .key_figures
-            .iter()
-            .map(|k| {
-                let mut row = vec![
-                    format!("{} ({})", k.words, k.name),
-                    cell(&k.pick, &k.pick_band),
-                ];
-                if let Some((v, band)) = &k.current {
-                    row.push(cell(v, band));
-                }
-                row.push(format!("{}: {}", k.best_name, k.best));
-                row.push(k.against_best_short.clone());
-                row.push(k.reference.clone());
-                row
-            })
-            .collect();
-        let text: Vec<usize> = (0..header.len()).collect();
-        out.push_str("<div class=\"key\">");
-        table_text_cols(out, &header, &rows, &[], &text);
-        out.push_str("</div>");
+        key_figures_table(out, r, name);
     }
     if !d.excluded.is_empty() {
-        let shown = d.excluded.len().min(12);
-        let items: Vec<String> = d.excluded[..shown]
-            .iter()
-            .map(|e| {
-                format!(
-                    "{} ({})",
-                    escape(&r.catalog.cushions[e.cushion].name),
-                    escape(&e.why)
-                )
-            })
-            .collect();
-        let _ = write!(
-            out,
-            "<p>Excluded by the limits or as implausible: {}{}.</p>",
-            items.join(", "),
-            if d.excluded.len() > shown {
-                format!(" and {} more (see the ranking)", d.excluded.len() - shown)
-            } else {
-                String::new()
-            }
-        );
+        excluded_line(out, r);
     }
     if let Some(f) = &r.client_file {
-        out.push_str(
-            "<div class=\"clinic\"><p><label>Clinician:</label> <span class=\"field\" contenteditable=\"true\"></span> \
-             <label>Date seen:</label> <span class=\"field short\" contenteditable=\"true\"></span></p>\
-             <p><label>Notes:</label></p><div class=\"field notes\" contenteditable=\"true\"></div></div>",
-        );
-        let _ = write!(
-            out,
-            "<p class=\"note\">The client file this report was made from is carried in it: <a download=\"{}\" href=\"data:application/toml;charset=utf-8,{}\">save the client file</a> \
-             (make the report again from it as the client file; a route it names is read relative to it).</p>",
-            escape(&f.name),
-            percent_encode(&f.text)
-        );
+        clinic_notes(out, f);
     }
     if r.decision.pick.is_some() {
-        // The short list, with the catalogue's own columns.
-        let shown = r.ranking.len().min(DECISION_ROWS);
-        // A "limits broken" column only when a listed cushion breaks one.
-        let breaks = r
-            .ranking
-            .iter()
-            .take(shown)
-            .any(|x| !x.feasibility.feasible());
-        let _ = write!(
-            out,
-            "<h3>Short list</h3><p class=\"note\">The first {shown} of the {} ranked cushions, in the order of the ranking{}; the full ranking is <a href=\"#ranking\">below</a>.</p>",
-            r.ranking.len(),
-            if names.len() > 1 { " (Pareto rank, then the compromise)" } else { "" }
-        );
-        let mut header = vec!["#".to_string(), "cushion".to_string()];
-        if names.len() > 1 {
-            header.push("Pareto rank".into());
-        }
-        for o in objectives {
-            header.push(human_header(o.as_ref()));
-            if is_weighted(o.as_ref()) {
-                header.extend(band_headings(r, o.as_ref()));
-            }
-        }
-        let first_extra = header.len();
-        header.extend(extra.iter().cloned());
-        if breaks {
-            header.push("limits broken".into());
-        }
-        let mut text_cols: Vec<usize> = vec![1];
-        if breaks {
-            text_cols.push(header.len() - 1);
-        }
-        let mut k = if names.len() > 1 { 3 } else { 2 };
-        for o in objectives {
-            k += 1;
-            if is_weighted(o.as_ref()) {
-                // The words are text; a seat value before them is a number.
-                k += band_headings(r, o.as_ref()).len() - 1;
-                text_cols.push(k);
-                k += 1;
-            }
-        }
-        for (i, name) in extra.iter().enumerate() {
-            let numeric = r.catalog.cushions.iter().all(|c| {
-                c.extra
-                    .iter()
-                    .find(|(f, _)| f == name)
-                    .is_none_or(|(_, v)| v.trim().parse::<f64>().is_ok())
-            });
-            if !numeric {
-                text_cols.push(first_extra + i);
-            }
-        }
-        let (rows, shade) = ranked_rows(
-            r,
-            shown,
-            |x, c| vec![x.rank.to_string(), c.name.clone()],
-            true,
-            breaks,
-            &extra_of,
-        );
-        out.push_str("<div class=\"short\">");
-        table_text_cols(out, &header, &rows, &shade, &text_cols);
-        out.push_str("</div>");
+        short_list(out, r);
     }
     if !r.changes.is_empty() {
         let _ = write!(
@@ -895,6 +747,177 @@ fn decision_section(out: &mut String, r: &ReportData) {
         escape(crate::exposure::daily::GUIDANCE_NOTE)
     );
     out.push_str("</section>\n");
+}
+
+/// The key figures' table: the pick (`name`) beside the client's current cushion and the best in
+/// stock on each objective, with the reference to judge it by.
+fn key_figures_table(out: &mut String, r: &ReportData, name: &str) {
+    let d = &r.decision;
+    out.push_str("<h3>Key figures</h3>");
+    let current = r
+        .decision
+        .key_figures
+        .first()
+        .and_then(|k| k.current.as_ref())
+        .is_some();
+    let current_name = r
+        .client_current
+        .map(|i| r.catalog.cushions[i].name.clone())
+        .unwrap_or_default();
+    let mut header = vec!["objective".to_string(), format!("{name} (pick)")];
+    if current {
+        header.push(format!("{current_name} (now)"));
+    }
+    header.extend([
+        "best in stock".to_string(),
+        "pick against it".to_string(),
+        "reference".to_string(),
+    ]);
+    let cell = |v: &str, band: &str| {
+        if band.is_empty() {
+            v.to_string()
+        } else {
+            format!("{v}: {band}")
+        }
+    };
+    let rows: Vec<Vec<String>> = d
+        .key_figures
+        .iter()
+        .map(|k| {
+            let mut row = vec![
+                format!("{} ({})", k.words, k.name),
+                cell(&k.pick, &k.pick_band),
+            ];
+            if let Some((v, band)) = &k.current {
+                row.push(cell(v, band));
+            }
+            row.push(format!("{}: {}", k.best_name, k.best));
+            row.push(k.against_best_short.clone());
+            row.push(k.reference.clone());
+            row
+        })
+        .collect();
+    let text: Vec<usize> = (0..header.len()).collect();
+    out.push_str("<div class=\"key\">");
+    table_text_cols(out, &header, &rows, &[], &text);
+    out.push_str("</div>");
+}
+
+/// The line naming the cushions the limits or plausibility leave out (the first 12, and how
+/// many more), each with why.
+fn excluded_line(out: &mut String, r: &ReportData) {
+    let d = &r.decision;
+    let shown = d.excluded.len().min(12);
+    let items: Vec<String> = d.excluded[..shown]
+        .iter()
+        .map(|e| {
+            format!(
+                "{} ({})",
+                escape(&r.catalog.cushions[e.cushion].name),
+                escape(&e.why)
+            )
+        })
+        .collect();
+    let _ = write!(
+        out,
+        "<p>Excluded by the limits or as implausible: {}{}.</p>",
+        items.join(", "),
+        if d.excluded.len() > shown {
+            format!(" and {} more (see the ranking)", d.excluded.len() - shown)
+        } else {
+            String::new()
+        }
+    );
+}
+
+/// The clinician's fields to fill in (name, date seen, notes) and the link that saves the client
+/// file the report carries.
+fn clinic_notes(out: &mut String, f: &crate::study::report::ClientFileShown) {
+    out.push_str(
+        "<div class=\"clinic\"><p><label>Clinician:</label> <span class=\"field\" contenteditable=\"true\"></span> \
+         <label>Date seen:</label> <span class=\"field short\" contenteditable=\"true\"></span></p>\
+         <p><label>Notes:</label></p><div class=\"field notes\" contenteditable=\"true\"></div></div>",
+    );
+    let _ = write!(
+        out,
+        "<p class=\"note\">The client file this report was made from is carried in it: <a download=\"{}\" href=\"data:application/toml;charset=utf-8,{}\">save the client file</a> \
+         (make the report again from it as the client file; a route it names is read relative to it).</p>",
+        escape(&f.name),
+        percent_encode(&f.text)
+    );
+}
+
+/// The short list: the ranking's first cushions with their objectives, comfort bands, the
+/// catalogue's own columns and, when a listed cushion breaks one, its broken limits.
+fn short_list(out: &mut String, r: &ReportData) {
+    let names = r.evaluator.names();
+    let objectives = &r.evaluator.objectives;
+    let extra = r.catalog.extra_field_names();
+    let extra_of = |c: &crate::design::catalog::Cushion| extra_cells(&extra, c);
+    let shown = r.ranking.len().min(DECISION_ROWS);
+    // A "limits broken" column only when a listed cushion breaks one.
+    let breaks = r
+        .ranking
+        .iter()
+        .take(shown)
+        .any(|x| !x.feasibility.feasible());
+    let _ = write!(
+        out,
+        "<h3>Short list</h3><p class=\"note\">The first {shown} of the {} ranked cushions, in the order of the ranking{}; the full ranking is <a href=\"#ranking\">below</a>.</p>",
+        r.ranking.len(),
+        if names.len() > 1 { " (Pareto rank, then the compromise)" } else { "" }
+    );
+    let mut header = vec!["#".to_string(), "cushion".to_string()];
+    if names.len() > 1 {
+        header.push("Pareto rank".into());
+    }
+    for o in objectives {
+        header.push(human_header(o.as_ref()));
+        if is_weighted(o.as_ref()) {
+            header.extend(band_headings(r, o.as_ref()));
+        }
+    }
+    let first_extra = header.len();
+    header.extend(extra.iter().cloned());
+    if breaks {
+        header.push("limits broken".into());
+    }
+    let mut text_cols: Vec<usize> = vec![1];
+    if breaks {
+        text_cols.push(header.len() - 1);
+    }
+    let mut k = if names.len() > 1 { 3 } else { 2 };
+    for o in objectives {
+        k += 1;
+        if is_weighted(o.as_ref()) {
+            // The words are text; a seat value before them is a number.
+            k += band_headings(r, o.as_ref()).len() - 1;
+            text_cols.push(k);
+            k += 1;
+        }
+    }
+    for (i, name) in extra.iter().enumerate() {
+        let numeric = r.catalog.cushions.iter().all(|c| {
+            c.extra
+                .iter()
+                .find(|(f, _)| f == name)
+                .is_none_or(|(_, v)| v.trim().parse::<f64>().is_ok())
+        });
+        if !numeric {
+            text_cols.push(first_extra + i);
+        }
+    }
+    let (rows, shade) = ranked_rows(
+        r,
+        shown,
+        |x, c| vec![x.rank.to_string(), c.name.clone()],
+        true,
+        breaks,
+        &extra_of,
+    );
+    out.push_str("<div class=\"short\">");
+    table_text_cols(out, &header, &rows, &shade, &text_cols);
+    out.push_str("</div>");
 }
 
 /// The terms the report uses.
