@@ -306,57 +306,75 @@ impl ModelBuilder {
                 Part::Header("id"),
             ));
         }
-        let claim = |seen: &[&str], id: &str, part: Part| -> std::result::Result<(), Fault> {
-            check_id(id).map_err(|m| (InputError::new(m).hint(ID_HINT), part))?;
-            if id == GROUND {
-                return Err((
-                    InputError::new("`ground` is reserved for the fixed end of a link")
-                        .hint("choose another id"),
-                    part,
-                ));
-            }
-            if seen.contains(&id) {
-                return Err((
-                    InputError::new(format!("duplicate id `{id}`"))
-                        .hint("every mass and link needs an id of its own"),
-                    part,
-                ));
-            }
-            Ok(())
-        };
         let mut seen: Vec<&str> = Vec::new();
         for (i, m) in self.masses.iter().enumerate() {
-            claim(&seen, &m.id, Part::Mass(i, "id"))?;
+            claim_id(&seen, &m.id, Part::Mass(i, "id"))?;
             seen.push(&m.id);
             check_mass(&m.id, m.mass_kg).map_err(|e| (e, Part::Mass(i, "mass_kg")))?;
         }
-        let resolve = |name: &str, part: Part| -> std::result::Result<End, Fault> {
-            if name == GROUND {
-                return Ok(End::Ground);
-            }
-            self.masses
-                .iter()
-                .position(|m| m.id == name)
-                .map(End::Mass)
-                .ok_or_else(|| {
-                    (
-                        InputError::new(format!("link end `{name}` is not a mass")).hint(format!(
-                            "use `ground` or one of the masses: {}",
-                            crate::error::shortlist(
-                                name,
-                                self.masses.iter().map(|m| m.id.as_str())
-                            )
-                        )),
-                        part,
-                    )
-                })
+        let links = self.resolved_links(&mut seen)?;
+        let cushion_link = self.named_cushion_link(&links)?;
+        let a = self.ground_amplitude_m;
+        if !(a.is_finite() && a > 0.0) {
+            return Err((
+                InputError::new(format!("ground_amplitude_m = {a}; it must be positive"))
+                    .hint("give the ground input amplitude in metres, for example 0.005"),
+                Part::Header("ground_amplitude_m"),
+            ));
+        }
+        let head = self
+            .named_dof(&self.head, "head")?
+            .or_else(|| self.masses.iter().position(|m| m.id == "head"));
+        let seat = self.named_dof(&self.seat, "seat")?;
+        let wheels = self.resolved_wheels(&links)?;
+        let (occupant, body_links) = occupant::resolve_marks(
+            &self.masses,
+            &links,
+            cushion_link,
+            &self.occupant,
+            &self.body_links,
+        )?;
+        let model = Model {
+            occupant,
+            body_links,
+            wheels,
+            id: self.id,
+            name: self.name,
+            source: self.source,
+            masses: self.masses,
+            links,
+            cushion_link,
+            ground_amplitude_m: a,
+            head,
+            seat,
         };
+        ranges::check_model(&model)?;
+        if let Some(i) = model.first_unanchored_mass() {
+            return Err((
+                InputError::new(format!(
+                    "mass `{}` has no path of stiff links to ground, so the stiffness matrix would be singular",
+                    model.masses[i].id
+                ))
+                .hint("join it to the rest of the model or to `ground` by a link with positive stiffness"),
+                Part::Mass(i, "id"),
+            ));
+        }
+        Ok(model)
+    }
+
+    /// The links with their ends resolved to masses or the ground, each id claimed in `seen`
+    /// (after the masses') and each end and value checked.
+    #[allow(clippy::result_large_err)]
+    fn resolved_links<'a>(
+        &'a self,
+        seen: &mut Vec<&'a str>,
+    ) -> std::result::Result<Vec<Link>, Fault> {
         let mut links = Vec::with_capacity(self.links.len());
         for (i, l) in self.links.iter().enumerate() {
-            claim(&seen, &l.id, Part::Link(i, "id"))?;
+            claim_id(seen, &l.id, Part::Link(i, "id"))?;
             seen.push(&l.id);
-            let from = resolve(&l.from, Part::Link(i, "from"))?;
-            let to = resolve(&l.to, Part::Link(i, "to"))?;
+            let from = self.link_end(&l.from, Part::Link(i, "from"))?;
+            let to = self.link_end(&l.to, Part::Link(i, "to"))?;
             if from == to {
                 return Err((
                     InputError::new(format!("link `{}` joins `{}` to itself", l.id, l.from))
@@ -376,60 +394,82 @@ impl ModelBuilder {
                 damping_n_s_per_m: l.damping_n_s_per_m,
             });
         }
-        let cushion_link = match &self.cushion_link {
-            None => {
-                return Err((
-                    InputError::new("the model names no cushion link").hint(
-                        "add `cushion_link = \"LINK-ID\"` to [model], naming the link the cushion occupies",
-                    ),
-                    Part::Header("cushion_link"),
-                ))
-            }
-            Some(name) => links.iter().position(|l| &l.id == name).ok_or_else(|| {
-                (
-                    InputError::new(format!("cushion_link `{name}` is not a link")).hint(format!(
-                        "name one of the links: {}",
-                        crate::error::shortlist(name, links.iter().map(|l| l.id.as_str()))
-                    )),
-                    Part::Header("cushion_link"),
-                )
-            })?,
-        };
-        let a = self.ground_amplitude_m;
-        if !(a.is_finite() && a > 0.0) {
-            return Err((
-                InputError::new(format!("ground_amplitude_m = {a}; it must be positive"))
-                    .hint("give the ground input amplitude in metres, for example 0.005"),
-                Part::Header("ground_amplitude_m"),
-            ));
+        Ok(links)
+    }
+
+    /// The end a link names: `ground`, or the mass with that id.
+    #[allow(clippy::result_large_err)]
+    fn link_end(&self, name: &str, part: Part) -> std::result::Result<End, Fault> {
+        if name == GROUND {
+            return Ok(End::Ground);
         }
-        let named_dof = |name: &Option<String>,
-                         field: &'static str|
-         -> std::result::Result<Option<usize>, Fault> {
-            match name {
-                None => Ok(None),
-                Some(n) => self
-                    .masses
-                    .iter()
-                    .position(|m| &m.id == n)
-                    .map(Some)
-                    .ok_or_else(|| {
-                        (
-                            InputError::new(format!("{field} `{n}` is not a mass")).hint(format!(
-                                "name one of the masses: {}",
-                                crate::error::shortlist(
-                                    n,
-                                    self.masses.iter().map(|m| m.id.as_str())
-                                )
-                            )),
-                            Part::Header(field),
-                        )
-                    }),
-            }
+        self.masses
+            .iter()
+            .position(|m| m.id == name)
+            .map(End::Mass)
+            .ok_or_else(|| {
+                (
+                    InputError::new(format!("link end `{name}` is not a mass")).hint(format!(
+                        "use `ground` or one of the masses: {}",
+                        crate::error::shortlist(name, self.masses.iter().map(|m| m.id.as_str()))
+                    )),
+                    part,
+                )
+            })
+    }
+
+    /// The index among `links` of the link the cushion occupies, which the model must name.
+    #[allow(clippy::result_large_err)]
+    fn named_cushion_link(&self, links: &[Link]) -> std::result::Result<usize, Fault> {
+        let Some(name) = &self.cushion_link else {
+            return Err((
+                InputError::new("the model names no cushion link").hint(
+                    "add `cushion_link = \"LINK-ID\"` to [model], naming the link the cushion occupies",
+                ),
+                Part::Header("cushion_link"),
+            ));
         };
-        let head = named_dof(&self.head, "head")?
-            .or_else(|| self.masses.iter().position(|m| m.id == "head"));
-        let seat = named_dof(&self.seat, "seat")?;
+        links.iter().position(|l| &l.id == name).ok_or_else(|| {
+            (
+                InputError::new(format!("cushion_link `{name}` is not a link")).hint(format!(
+                    "name one of the links: {}",
+                    crate::error::shortlist(name, links.iter().map(|l| l.id.as_str()))
+                )),
+                Part::Header("cushion_link"),
+            )
+        })
+    }
+
+    /// The degree of freedom of the mass named for `field` (`head`, `seat`), when one is named.
+    #[allow(clippy::result_large_err)]
+    fn named_dof(
+        &self,
+        name: &Option<String>,
+        field: &'static str,
+    ) -> std::result::Result<Option<usize>, Fault> {
+        match name {
+            None => Ok(None),
+            Some(n) => self
+                .masses
+                .iter()
+                .position(|m| &m.id == n)
+                .map(Some)
+                .ok_or_else(|| {
+                    (
+                        InputError::new(format!("{field} `{n}` is not a mass")).hint(format!(
+                            "name one of the masses: {}",
+                            crate::error::shortlist(n, self.masses.iter().map(|m| m.id.as_str()))
+                        )),
+                        Part::Header(field),
+                    )
+                }),
+        }
+    }
+
+    /// The wheels, each under a ground link of `links` of its own, with its position and
+    /// radius checked.
+    #[allow(clippy::result_large_err)]
+    fn resolved_wheels(&self, links: &[Link]) -> std::result::Result<Vec<wheel::Wheel>, Fault> {
         let mut wheels: Vec<wheel::Wheel> = Vec::with_capacity(self.wheels.len());
         for (i, (name, position, radius)) in self.wheels.iter().enumerate() {
             let grounded: Vec<&str> = links
@@ -473,40 +513,29 @@ impl ModelBuilder {
                 radius_m: *radius,
             });
         }
-        let (occupant, body_links) = occupant::resolve_marks(
-            &self.masses,
-            &links,
-            cushion_link,
-            &self.occupant,
-            &self.body_links,
-        )?;
-        let model = Model {
-            occupant,
-            body_links,
-            wheels,
-            id: self.id,
-            name: self.name,
-            source: self.source,
-            masses: self.masses,
-            links,
-            cushion_link,
-            ground_amplitude_m: a,
-            head,
-            seat,
-        };
-        ranges::check_model(&model)?;
-        if let Some(i) = model.first_unanchored_mass() {
-            return Err((
-                InputError::new(format!(
-                    "mass `{}` has no path of stiff links to ground, so the stiffness matrix would be singular",
-                    model.masses[i].id
-                ))
-                .hint("join it to the rest of the model or to `ground` by a link with positive stiffness"),
-                Part::Mass(i, "id"),
-            ));
-        }
-        Ok(model)
+        Ok(wheels)
     }
+}
+
+/// Refuses a mass or link id that is not an id, is `ground`, or is already among `seen`.
+#[allow(clippy::result_large_err)]
+fn claim_id(seen: &[&str], id: &str, part: Part) -> std::result::Result<(), Fault> {
+    check_id(id).map_err(|m| (InputError::new(m).hint(ID_HINT), part))?;
+    if id == GROUND {
+        return Err((
+            InputError::new("`ground` is reserved for the fixed end of a link")
+                .hint("choose another id"),
+            part,
+        ));
+    }
+    if seen.contains(&id) {
+        return Err((
+            InputError::new(format!("duplicate id `{id}`"))
+                .hint("every mass and link needs an id of its own"),
+            part,
+        ));
+    }
+    Ok(())
 }
 
 /// A mass must be positive and finite.
