@@ -426,6 +426,216 @@ fn split_chunks(bytes: &[u8], n: usize) -> Vec<&[u8]> {
     out
 }
 
+/// The header's column names (`time_s` first) and the acceleration columns they declare;
+/// refused when the header is not UTF-8, the first column is not `time_s`, no acceleration
+/// follows, or a name is empty or repeated.
+fn header_columns<'a>(
+    header_bytes: &'a [u8],
+    source: &str,
+) -> Result<(Vec<&'a str>, Vec<ColumnHeader>), InputError> {
+    let at = |line: usize| Location::new(source).line(line);
+    let header_line = std::str::from_utf8(header_bytes).map_err(|e| {
+        InputError::new(format!(
+            "the header is not UTF-8 text (byte {} of line 1)",
+            e.valid_up_to() + 1
+        ))
+        .at(at(1))
+        .hint("save the record as plain UTF-8 (or ASCII) text")
+    })?;
+    let names: Vec<&str> = header_line
+        .strip_suffix('\r')
+        .unwrap_or(header_line)
+        .split(',')
+        .map(str::trim)
+        .collect();
+    if names.first().copied() != Some("time_s") {
+        return Err(InputError::new(format!(
+            "the first column is `{}`, not `time_s`",
+            names.first().copied().unwrap_or("")
+        ))
+        .at(at(1).field(names.first().copied().unwrap_or("").to_string()))
+        .hint("a record's first column is the time in seconds, named `time_s`, then one column per acceleration named NAME_AXIS_UNIT, e.g. `time_s,seat_z_m_s2`"));
+    }
+    if names.len() < 2 {
+        return Err(InputError::new("the record has a time column and no acceleration")
+            .at(at(1))
+            .hint("add one or more columns named NAME_AXIS_UNIT, e.g. `seat_z_m_s2` or `backrest_x_g`"));
+    }
+    let mut columns = Vec::new();
+    for (k, name) in names.iter().enumerate().skip(1) {
+        if name.is_empty() {
+            return Err(InputError::new(format!("column {} has no name", k + 1))
+                .at(at(1))
+                .hint("name every column, e.g. `seat_z_m_s2`"));
+        }
+        if names[..k].contains(name) {
+            return Err(InputError::new(format!("column `{name}` appears twice"))
+                .at(at(1).field(name.to_string()))
+                .hint("give every column its own name"));
+        }
+        columns.push(ColumnHeader::parse(name, k + 1));
+    }
+    Ok((names, columns))
+}
+
+/// The rows' values column by column (the time first), read in parallel chunks, and how many
+/// rows there are; refused at the line of the first row that is not one, and when there are
+/// fewer than two.
+fn row_values(
+    body: &[u8],
+    names: &[&str],
+    source: &str,
+) -> Result<(Vec<Vec<f64>>, usize), InputError> {
+    let at = |line: usize| Location::new(source).line(line);
+    let fields = names.len();
+    let pieces = split_chunks(body, 4 * rayon::current_num_threads());
+    // Each chunk writes its rows straight into the columns, at the offset of its first line
+    // (blank lines are allowed only at the end, so line and row offsets agree).
+    let line_counts: Vec<usize> = pieces
+        .par_iter()
+        .map(|p| memchr::memchr_iter(b'\n', p).count() + usize::from(!p.ends_with(b"\n")))
+        .collect();
+    let total_lines: usize = line_counts.iter().sum();
+    let mut all_columns = vec![vec![0.0f64; total_lines]; fields];
+    let mut per_chunk: Vec<Vec<&mut [f64]>> = (0..pieces.len()).map(|_| Vec::new()).collect();
+    for column in all_columns.iter_mut() {
+        let mut rest: &mut [f64] = column;
+        for (k, &count) in line_counts.iter().enumerate() {
+            let (head, tail) = rest.split_at_mut(count);
+            per_chunk[k].push(head);
+            rest = tail;
+        }
+    }
+    let chunks: Vec<Chunk> = pieces
+        .par_iter()
+        .zip(per_chunk.par_iter_mut())
+        .map(|(p, cols)| parse_chunk(p, fields, cols))
+        .collect();
+    drop(per_chunk);
+    // Line of the first row of each chunk (the header is line 1).
+    let mut first_line = Vec::with_capacity(chunks.len());
+    let mut line = 2;
+    for c in &chunks {
+        first_line.push(line);
+        line += c.lines;
+    }
+    let mut seen_blank: Option<usize> = None;
+    for (c, start) in chunks.iter().zip(&first_line) {
+        if let (Some(blank), true) = (seen_blank, c.rows > 0) {
+            return Err(blank_error(at(blank)));
+        }
+        if let Some(e) = &c.error {
+            return Err(row_error(e, *start, names, source));
+        }
+        if seen_blank.is_none() {
+            seen_blank = c.first_blank.map(|b| start + b);
+        }
+    }
+    let n: usize = chunks.iter().map(|c| c.rows).sum();
+    if n < 2 {
+        return Err(
+            InputError::new(format!("the record has {n} rows of samples"))
+                .at(Location::new(source))
+                .hint("a record needs two or more samples (rows after the header)"),
+        );
+    }
+    // Rows are lines 2, 3, … (blank lines only at the end).
+    for column in all_columns.iter_mut() {
+        column.truncate(n);
+    }
+    Ok((all_columns, n))
+}
+
+/// The refusal of a chunk's bad row `e`, at its line in the file (the chunk's first row is
+/// line `start`).
+fn row_error(e: &RowError, start: usize, names: &[&str], source: &str) -> InputError {
+    let at = |line: usize| Location::new(source).line(line);
+    let fields = names.len();
+    match e {
+        RowError::Fields { line, found } => InputError::new(format!(
+            "this row has {found} fields, the header {fields}"
+        ))
+        .at(at(start + line))
+        .hint("every row needs a time and one value per acceleration column, separated by commas"),
+        RowError::Number { line, field, text } => InputError::new(format!(
+            "`{text}` in column {} is not a finite number",
+            field + 1
+        ))
+        .at(at(start + line).field(names[*field].to_string()))
+        .hint(if *field == 0 {
+            "give the time of every sample in seconds".to_string()
+        } else {
+            "every sample needs a finite value; cushionopt does not interpolate over missing or NaN samples: fill them or cut the record".to_string()
+        }),
+        RowError::BlankInside { line } => blank_error(at(start + line)),
+    }
+}
+
+/// The median time step of a record, s; refused where the time does not increase from row to
+/// row.
+fn median_step(time: &[f64], source: &str) -> Result<f64, InputError> {
+    let at = |line: usize| Location::new(source).line(line);
+    let n = time.len();
+    let mut sorted = Vec::with_capacity(n - 1);
+    for i in 1..n {
+        let dt = time[i] - time[i - 1];
+        if dt <= 0.0 {
+            let what = if dt == 0.0 {
+                "repeats"
+            } else {
+                "goes back from"
+            };
+            return Err(InputError::new(format!(
+                "time {} {what} {} at line {}: time must increase from row to row",
+                time[i],
+                time[i - 1],
+                i + 1
+            ))
+            .at(at(i + 2).field("time_s"))
+            .hint(if dt == 0.0 {
+                "remove the duplicated row"
+            } else {
+                "sort the rows by time, or split the record where the clock was reset"
+            }));
+        }
+        sorted.push(dt);
+    }
+    let mid = sorted.len() / 2;
+    let median = *sorted.select_nth_unstable_by(mid, f64::total_cmp).1;
+    Ok(median)
+}
+
+/// The largest relative deviation of a time step from the `median`; refused where a step is
+/// off by more than [`STEP_TOLERANCE`] (samples missing, or uneven sampling).
+fn worst_step_deviation(time: &[f64], median: f64, source: &str) -> Result<f64, InputError> {
+    let at = |line: usize| Location::new(source).line(line);
+    let mut worst = 0.0f64;
+    for (i, pair) in time.windows(2).enumerate() {
+        let dt = pair[1] - pair[0];
+        let deviation = (dt - median).abs() / median;
+        if deviation > STEP_TOLERANCE {
+            let location = at(i + 3).field("time_s");
+            return Err(if dt > 1.5 * median {
+                InputError::new(format!(
+                    "samples are missing: a gap of {dt} s between {} and {} (lines {} and {}), where the record steps by {median} s",
+                    time[i], time[i + 1], i + 2, i + 3
+                ))
+                .at(location)
+                .hint("cushionopt needs a uniformly sampled record: fill the gap, or split the record at it and evaluate the parts")
+            } else {
+                InputError::new(format!(
+                    "uneven sampling: a step of {dt} s between {} and {} (lines {} and {}), {:.1} % from the record's {median} s",
+                    time[i], time[i + 1], i + 2, i + 3, 100.0 * deviation
+                ))
+                .at(location)
+                .hint(format!("every step must be within {} % of the others: resample the record uniformly, or write the time with more digits", 100.0 * STEP_TOLERANCE))
+            });
+        }
+        worst = worst.max(deviation);
+    }
+    Ok(worst)
+}
+
 impl Record {
     /// Parses and validates a record's text (see the module docs).
     pub fn parse(text: &str, source: &str) -> Result<Record, InputError> {
@@ -436,178 +646,17 @@ impl Record {
     /// are read as ASCII numbers, and a field that is not one (whatever its bytes) is refused
     /// with its line and column.
     pub fn parse_bytes(bytes: &[u8], source: &str) -> Result<Record, InputError> {
-        let at = |line: usize| Location::new(source).line(line);
         let bytes = bytes.strip_prefix(b"\xEF\xBB\xBF").unwrap_or(bytes);
         let (header_bytes, body) = match memchr::memchr(b'\n', bytes) {
             Some(i) => (&bytes[..i], &bytes[i + 1..]),
             None => (bytes, &[][..]),
         };
-        let header_line = std::str::from_utf8(header_bytes).map_err(|e| {
-            InputError::new(format!(
-                "the header is not UTF-8 text (byte {} of line 1)",
-                e.valid_up_to() + 1
-            ))
-            .at(at(1))
-            .hint("save the record as plain UTF-8 (or ASCII) text")
-        })?;
-        let names: Vec<&str> = header_line
-            .strip_suffix('\r')
-            .unwrap_or(header_line)
-            .split(',')
-            .map(str::trim)
-            .collect();
-        if names.first().copied() != Some("time_s") {
-            return Err(InputError::new(format!(
-                "the first column is `{}`, not `time_s`",
-                names.first().copied().unwrap_or("")
-            ))
-            .at(at(1).field(names.first().copied().unwrap_or("").to_string()))
-            .hint("a record's first column is the time in seconds, named `time_s`, then one column per acceleration named NAME_AXIS_UNIT, e.g. `time_s,seat_z_m_s2`"));
-        }
-        if names.len() < 2 {
-            return Err(InputError::new("the record has a time column and no acceleration")
-                .at(at(1))
-                .hint("add one or more columns named NAME_AXIS_UNIT, e.g. `seat_z_m_s2` or `backrest_x_g`"));
-        }
-        let mut columns = Vec::new();
-        for (k, name) in names.iter().enumerate().skip(1) {
-            if name.is_empty() {
-                return Err(InputError::new(format!("column {} has no name", k + 1))
-                    .at(at(1))
-                    .hint("name every column, e.g. `seat_z_m_s2`"));
-            }
-            if names[..k].contains(name) {
-                return Err(InputError::new(format!("column `{name}` appears twice"))
-                    .at(at(1).field(name.to_string()))
-                    .hint("give every column its own name"));
-            }
-            columns.push(ColumnHeader::parse(name, k + 1));
-        }
-        let fields = names.len();
-        let pieces = split_chunks(body, 4 * rayon::current_num_threads());
-        // Each chunk writes its rows straight into the columns, at the offset of its first line
-        // (blank lines are allowed only at the end, so line and row offsets agree).
-        let line_counts: Vec<usize> = pieces
-            .par_iter()
-            .map(|p| memchr::memchr_iter(b'\n', p).count() + usize::from(!p.ends_with(b"\n")))
-            .collect();
-        let total_lines: usize = line_counts.iter().sum();
-        let mut all_columns = vec![vec![0.0f64; total_lines]; fields];
-        let mut per_chunk: Vec<Vec<&mut [f64]>> = (0..pieces.len()).map(|_| Vec::new()).collect();
-        for column in all_columns.iter_mut() {
-            let mut rest: &mut [f64] = column;
-            for (k, &count) in line_counts.iter().enumerate() {
-                let (head, tail) = rest.split_at_mut(count);
-                per_chunk[k].push(head);
-                rest = tail;
-            }
-        }
-        let chunks: Vec<Chunk> = pieces
-            .par_iter()
-            .zip(per_chunk.par_iter_mut())
-            .map(|(p, cols)| parse_chunk(p, fields, cols))
-            .collect();
-        drop(per_chunk);
-        // Line of the first row of each chunk (the header is line 1).
-        let mut first_line = Vec::with_capacity(chunks.len());
-        let mut line = 2;
-        for c in &chunks {
-            first_line.push(line);
-            line += c.lines;
-        }
-        let mut seen_blank: Option<usize> = None;
-        for (c, start) in chunks.iter().zip(&first_line) {
-            if let (Some(blank), true) = (seen_blank, c.rows > 0) {
-                return Err(blank_error(at(blank)));
-            }
-            if let Some(e) = &c.error {
-                return Err(match e {
-                    RowError::Fields { line, found } => InputError::new(format!(
-                        "this row has {found} fields, the header {fields}"
-                    ))
-                    .at(at(start + line))
-                    .hint("every row needs a time and one value per acceleration column, separated by commas"),
-                    RowError::Number { line, field, text } => InputError::new(format!(
-                        "`{text}` in column {} is not a finite number",
-                        field + 1
-                    ))
-                    .at(at(start + line).field(names[*field].to_string()))
-                    .hint(if *field == 0 {
-                        "give the time of every sample in seconds".to_string()
-                    } else {
-                        "every sample needs a finite value; cushionopt does not interpolate over missing or NaN samples: fill them or cut the record".to_string()
-                    }),
-                    RowError::BlankInside { line } => blank_error(at(start + line)),
-                });
-            }
-            if seen_blank.is_none() {
-                seen_blank = c.first_blank.map(|b| start + b);
-            }
-        }
-        let n: usize = chunks.iter().map(|c| c.rows).sum();
-        if n < 2 {
-            return Err(
-                InputError::new(format!("the record has {n} rows of samples"))
-                    .at(Location::new(source))
-                    .hint("a record needs two or more samples (rows after the header)"),
-            );
-        }
-        // Rows are lines 2, 3, … (blank lines only at the end).
-        for column in all_columns.iter_mut() {
-            column.truncate(n);
-        }
+        let (names, columns) = header_columns(header_bytes, source)?;
+        let (mut all_columns, n) = row_values(body, &names, source)?;
         let time = all_columns.remove(0);
         let values = all_columns;
-        let mut sorted = Vec::with_capacity(n - 1);
-        for i in 1..n {
-            let dt = time[i] - time[i - 1];
-            if dt <= 0.0 {
-                let what = if dt == 0.0 {
-                    "repeats"
-                } else {
-                    "goes back from"
-                };
-                return Err(InputError::new(format!(
-                    "time {} {what} {} at line {}: time must increase from row to row",
-                    time[i],
-                    time[i - 1],
-                    i + 1
-                ))
-                .at(at(i + 2).field("time_s"))
-                .hint(if dt == 0.0 {
-                    "remove the duplicated row"
-                } else {
-                    "sort the rows by time, or split the record where the clock was reset"
-                }));
-            }
-            sorted.push(dt);
-        }
-        let mid = sorted.len() / 2;
-        let median = *sorted.select_nth_unstable_by(mid, f64::total_cmp).1;
-        let mut worst = 0.0f64;
-        for (i, pair) in time.windows(2).enumerate() {
-            let dt = pair[1] - pair[0];
-            let deviation = (dt - median).abs() / median;
-            if deviation > STEP_TOLERANCE {
-                let location = at(i + 3).field("time_s");
-                return Err(if dt > 1.5 * median {
-                    InputError::new(format!(
-                        "samples are missing: a gap of {dt} s between {} and {} (lines {} and {}), where the record steps by {median} s",
-                        time[i], time[i + 1], i + 2, i + 3
-                    ))
-                    .at(location)
-                    .hint("cushionopt needs a uniformly sampled record: fill the gap, or split the record at it and evaluate the parts")
-                } else {
-                    InputError::new(format!(
-                        "uneven sampling: a step of {dt} s between {} and {} (lines {} and {}), {:.1} % from the record's {median} s",
-                        time[i], time[i + 1], i + 2, i + 3, 100.0 * deviation
-                    ))
-                    .at(location)
-                    .hint(format!("every step must be within {} % of the others: resample the record uniformly, or write the time with more digits", 100.0 * STEP_TOLERANCE))
-                });
-            }
-            worst = worst.max(deviation);
-        }
+        let median = median_step(&time, source)?;
+        let worst = worst_step_deviation(&time, median, source)?;
         let rate = (n - 1) as f64 / (time[n - 1] - time[0]);
         if rate.is_nan() || rate > crate::model::ranges::MAX_RECORD_RATE_HZ {
             return Err(InputError::new(format!(
@@ -615,7 +664,7 @@ impl Record {
                 crate::units::significant(rate, 4),
                 crate::units::significant(crate::model::ranges::MAX_RECORD_RATE_HZ, 4)
             ))
-            .at(at(3).field("time_s"))
+            .at(Location::new(source).line(3).field("time_s"))
             .hint("check the unit of the time column (seconds), or resample the record to at most 1 MHz (ISO 2631-1 needs 400 Hz for its full band)"));
         }
         Ok(Record {
