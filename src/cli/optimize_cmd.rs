@@ -469,182 +469,230 @@ pub fn render(
     inputs: Map<String, Value>,
     changes: &str,
 ) -> Result<String, CliError> {
-    let format = a.format.format;
-    let all_names = result.evaluator.names();
-    let m = result.minimised;
-    let minimised = &all_names[..m];
     let placements = place_catalog(scenario, result)?;
     let catalog = &scenario.catalog;
     let nearest = nearest_feasible(&placements).map(|p| catalog.cushions[p.index].id.clone());
-    let limited = !result.constraints.is_empty();
-    let b = &result.bounds;
-    match format {
-        Format::Json => {
-            let mut doc = Map::new();
-            doc.insert("objectives".into(), json!(minimised));
-            if m == 1 {
-                doc.insert(
-                    "optimum".into(),
-                    design_json(result, &all_names, &result.outcome.optimum),
-                );
-            } else {
-                doc.insert(
-                    "pareto_front".into(),
-                    Value::Array(
-                        result
-                            .outcome
-                            .front
-                            .iter()
-                            .map(|d| design_json(result, &all_names, d))
-                            .collect(),
-                    ),
-                );
-            }
-            doc.insert("evaluations".into(), json!(result.outcome.evaluations));
-            if m > 1 {
-                let front = &result.outcome.front;
-                let weights: Map<String, Value> = minimised
-                    .iter()
-                    .zip(&result.weights)
-                    .map(|(n, w)| (n.to_string(), Value::from(*w)))
-                    .collect();
-                let compromise = result.compromise.as_ref().map(|c| {
-                    let mut v = design_json(result, &all_names, &front[c.index]);
-                    v["point"] = json!(c.index + 1);
-                    v["score"] = json!(c.score);
-                    v["shortfall_sum"] = json!(c.sum);
-                    v["weights"] = Value::Object(weights.clone());
-                    v
-                });
-                let knee = result.knee.as_ref().map(|k| {
-                    let mut v = design_json(result, &all_names, &front[k.index]);
-                    v["point"] = json!(k.index + 1);
-                    v["distance"] = json!(k.distance);
-                    v
-                });
-                doc.insert("compromise".into(), json!(compromise));
-                doc.insert("knee".into(), json!(knee));
-                doc.insert(
-                    "front_refinement".into(),
-                    json!({"tolerance": result.front_tolerance, "largest_gap": result.outcome.largest_gap,
-                           "termination": termination_name(result.outcome.termination),
-                           "points": front.len(),
-                           "points_on_bounds": result.front_points_on_bounds()}),
-                );
-            }
-            doc.insert(
-                "bounds".into(),
-                json!({"stiffness_n_per_m": [b.stiffness_n_per_m.0, b.stiffness_n_per_m.1],
-                       "damping_n_s_per_m": [b.damping_n_s_per_m.0, b.damping_n_s_per_m.1]}),
-            );
-            doc.insert(
-                "constraints".into(),
-                Value::Array(
-                    result
-                        .constraints
-                        .iter()
-                        .map(|c| json!({"objective": c.name, "limit": c.limit, "given": c.describe(), "unit": c.given.unit}))
-                        .collect(),
-                ),
-            );
-            doc.insert(
-                "setting".into(),
-                setting_json(&SettingSummary::of(&result.evaluator)),
-            );
-            let gap_key = if m == 1 {
-                "gap_to_optimum"
-            } else {
-                "distance_to_front"
-            };
-            doc.insert(
-                "catalog".into(),
-                Value::Array(
-                    placements
-                        .iter()
-                        .map(|p| {
-                            let c = &catalog.cushions[p.index];
-                            let objectives: Map<String, Value> = all_names
-                                .iter()
-                                .zip(&p.values)
-                                .map(|(n, v)| (n.to_string(), Value::from(*v)))
-                                .collect();
-                            json!({"id": c.id, "name": c.name, "stiffness_n_per_m": c.stiffness_n_per_m,
-                                   "damping_n_s_per_m": c.damping_n_s_per_m, "objectives": objectives,
-                                   gap_key: p.feasible_gap(), "design_distance": p.design_distance,
-                                   "dominated": p.dominated_by_front,
-                                   "feasible": p.feasibility.feasible(),
-                                   "violations": super::rank_cmd::violations_json(&p.feasibility)})
-                        })
-                        .collect(),
-                ),
-            );
-            doc.insert("nearest_catalog_cushion".into(), json!(nearest));
-            let infos = objective_infos(&result.evaluator);
-            let mut units = envelope::cushion_units();
-            units.extend(envelope::objective_units(&infos));
-            units.extend(envelope::units(&[
-                (gap_key, "1"),
-                ("design_distance", "1"),
-                ("score", "1"),
-                ("shortfall_sum", "1"),
-                ("distance", "1"),
-                ("setting.fmin_hz", "Hz"),
-                ("setting.fmax_hz", "Hz"),
-                ("setting.speed_m_s", "m/s"),
-                ("constraints.limit", "the objective's unit"),
-            ]));
-            Ok(envelope::to_line(&envelope::document(
-                "optimize", inputs, &units, doc,
-            )))
-        }
-        Format::Csv => Ok(match a.table {
+    let placed = CatalogPlaced {
+        catalog,
+        placements: &placements,
+        nearest,
+    };
+    Ok(match a.format.format {
+        Format::Json => json_document(result, &placed, inputs),
+        Format::Csv => match a.table {
             OptimizeTable::Design => design_table(result).csv(),
             OptimizeTable::Catalog => catalog_table(result, catalog, &placements).csv(),
-        }),
-        Format::Table => {
-            let mut text = format!(
-                "# {} of {} within stiffness {}..{} N/m, damping {}..{} N*s/m{}; {} evaluations\n",
-                if m == 1 { "optimum" } else { "Pareto front" },
-                minimised.join(", "),
-                human(b.stiffness_n_per_m.0),
-                human(b.stiffness_n_per_m.1),
-                human(b.damping_n_s_per_m.0),
-                human(b.damping_n_s_per_m.1),
+        },
+        Format::Table => table_text(result, a, &placed, changes),
+    })
+}
+
+/// The catalogue placed against an optimisation: its cushions' placements and the id of the
+/// nearest that meets the limits.
+struct CatalogPlaced<'a> {
+    /// The catalogue.
+    catalog: &'a Catalog,
+    /// Its cushions against the optimum or front, in the catalogue's order.
+    placements: &'a [Placement],
+    /// The id of the nearest cushion that meets the limits, when one does.
+    nearest: Option<String>,
+}
+
+/// The JSON document of an optimisation: the optimum or front, the compromise and knee, the
+/// bounds, limits and setting, and the catalogue placed against it, with the units.
+fn json_document(
+    result: &OptimizeStudy,
+    placed: &CatalogPlaced,
+    inputs: Map<String, Value>,
+) -> String {
+    let all_names = result.evaluator.names();
+    let m = result.minimised;
+    let minimised = &all_names[..m];
+    let b = &result.bounds;
+    let mut doc = Map::new();
+    doc.insert("objectives".into(), json!(minimised));
+    if m == 1 {
+        doc.insert(
+            "optimum".into(),
+            design_json(result, &all_names, &result.outcome.optimum),
+        );
+    } else {
+        doc.insert(
+            "pareto_front".into(),
+            Value::Array(
                 result
-                    .constraints
+                    .outcome
+                    .front
                     .iter()
-                    .map(|c| format!(", {}", c.describe()))
-                    .collect::<String>(),
-                result.outcome.evaluations
-            );
-            text.push_str(changes);
-            text.push_str(&design_table(result).render(a.format.wide));
-            if m > 1 {
-                text.push_str(&front_summary(result));
-            }
-            text.push_str(&bound_hints(result));
-            text.push_str(&format!(
-                "\n# the catalogue against the {}; nearest{}: {} (CSV: --table catalog)\n",
-                if m == 1 {
-                    "optimum (gap: how far the cushion's objective is above the optimum's)"
-                } else {
-                    "front (distance in objective space scaled by the front's extent)"
-                },
-                if limited {
-                    " that meets the limits"
-                } else {
-                    ""
-                },
-                nearest.unwrap_or_else(|| "none meets the limits".to_string())
-            ));
-            if limited {
-                text.push_str(
-                    "# a cushion that breaks a limit shows the limits it breaks instead of a gap\n",
-                );
-            }
-            Ok(text + &catalog_table(result, catalog, &placements).render(a.format.wide))
-        }
+                    .map(|d| design_json(result, &all_names, d))
+                    .collect(),
+            ),
+        );
     }
+    doc.insert("evaluations".into(), json!(result.outcome.evaluations));
+    if m > 1 {
+        front_json(&mut doc, result, &all_names);
+    }
+    doc.insert(
+        "bounds".into(),
+        json!({"stiffness_n_per_m": [b.stiffness_n_per_m.0, b.stiffness_n_per_m.1],
+               "damping_n_s_per_m": [b.damping_n_s_per_m.0, b.damping_n_s_per_m.1]}),
+    );
+    doc.insert(
+        "constraints".into(),
+        Value::Array(
+            result
+                .constraints
+                .iter()
+                .map(|c| json!({"objective": c.name, "limit": c.limit, "given": c.describe(), "unit": c.given.unit}))
+                .collect(),
+        ),
+    );
+    doc.insert(
+        "setting".into(),
+        setting_json(&SettingSummary::of(&result.evaluator)),
+    );
+    let gap_key = if m == 1 {
+        "gap_to_optimum"
+    } else {
+        "distance_to_front"
+    };
+    doc.insert("catalog".into(), catalog_json(placed, &all_names, gap_key));
+    doc.insert("nearest_catalog_cushion".into(), json!(placed.nearest));
+    let infos = objective_infos(&result.evaluator);
+    let mut units = envelope::cushion_units();
+    units.extend(envelope::objective_units(&infos));
+    units.extend(envelope::units(&[
+        (gap_key, "1"),
+        ("design_distance", "1"),
+        ("score", "1"),
+        ("shortfall_sum", "1"),
+        ("distance", "1"),
+        ("setting.fmin_hz", "Hz"),
+        ("setting.fmax_hz", "Hz"),
+        ("setting.speed_m_s", "m/s"),
+        ("constraints.limit", "the objective's unit"),
+    ]));
+    envelope::to_line(&envelope::document("optimize", inputs, &units, doc))
+}
+
+/// A front's compromise design and knee, each with its point on the front, and how the front
+/// was refined, added to the JSON document `doc`.
+fn front_json(doc: &mut Map<String, Value>, result: &OptimizeStudy, all_names: &[&str]) {
+    let minimised = &all_names[..result.minimised];
+    let front = &result.outcome.front;
+    let weights: Map<String, Value> = minimised
+        .iter()
+        .zip(&result.weights)
+        .map(|(n, w)| (n.to_string(), Value::from(*w)))
+        .collect();
+    let compromise = result.compromise.as_ref().map(|c| {
+        let mut v = design_json(result, all_names, &front[c.index]);
+        v["point"] = json!(c.index + 1);
+        v["score"] = json!(c.score);
+        v["shortfall_sum"] = json!(c.sum);
+        v["weights"] = Value::Object(weights.clone());
+        v
+    });
+    let knee = result.knee.as_ref().map(|k| {
+        let mut v = design_json(result, all_names, &front[k.index]);
+        v["point"] = json!(k.index + 1);
+        v["distance"] = json!(k.distance);
+        v
+    });
+    doc.insert("compromise".into(), json!(compromise));
+    doc.insert("knee".into(), json!(knee));
+    doc.insert(
+        "front_refinement".into(),
+        json!({"tolerance": result.front_tolerance, "largest_gap": result.outcome.largest_gap,
+               "termination": termination_name(result.outcome.termination),
+               "points": front.len(),
+               "points_on_bounds": result.front_points_on_bounds()}),
+    );
+}
+
+/// The catalogue's cushions against the optimum or front as JSON, in the catalogue's order, the
+/// gap under `gap_key`.
+fn catalog_json(placed: &CatalogPlaced, all_names: &[&str], gap_key: &str) -> Value {
+    Value::Array(
+        placed
+            .placements
+            .iter()
+            .map(|p| {
+                let c = &placed.catalog.cushions[p.index];
+                let objectives: Map<String, Value> = all_names
+                    .iter()
+                    .zip(&p.values)
+                    .map(|(n, v)| (n.to_string(), Value::from(*v)))
+                    .collect();
+                json!({"id": c.id, "name": c.name, "stiffness_n_per_m": c.stiffness_n_per_m,
+                       "damping_n_s_per_m": c.damping_n_s_per_m, "objectives": objectives,
+                       gap_key: p.feasible_gap(), "design_distance": p.design_distance,
+                       "dominated": p.dominated_by_front,
+                       "feasible": p.feasibility.feasible(),
+                       "violations": super::rank_cmd::violations_json(&p.feasibility)})
+            })
+            .collect(),
+    )
+}
+
+/// The table format's text: the heading line, the design table with the lines under it, and
+/// the catalogue against the optimum or front.
+fn table_text(
+    result: &OptimizeStudy,
+    a: &OptimizeArgs,
+    placed: &CatalogPlaced,
+    changes: &str,
+) -> String {
+    let all_names = result.evaluator.names();
+    let m = result.minimised;
+    let minimised = &all_names[..m];
+    let limited = !result.constraints.is_empty();
+    let b = &result.bounds;
+    let mut text = format!(
+        "# {} of {} within stiffness {}..{} N/m, damping {}..{} N*s/m{}; {} evaluations\n",
+        if m == 1 { "optimum" } else { "Pareto front" },
+        minimised.join(", "),
+        human(b.stiffness_n_per_m.0),
+        human(b.stiffness_n_per_m.1),
+        human(b.damping_n_s_per_m.0),
+        human(b.damping_n_s_per_m.1),
+        result
+            .constraints
+            .iter()
+            .map(|c| format!(", {}", c.describe()))
+            .collect::<String>(),
+        result.outcome.evaluations
+    );
+    text.push_str(changes);
+    text.push_str(&design_table(result).render(a.format.wide));
+    if m > 1 {
+        text.push_str(&front_summary(result));
+    }
+    text.push_str(&bound_hints(result));
+    text.push_str(&format!(
+        "\n# the catalogue against the {}; nearest{}: {} (CSV: --table catalog)\n",
+        if m == 1 {
+            "optimum (gap: how far the cushion's objective is above the optimum's)"
+        } else {
+            "front (distance in objective space scaled by the front's extent)"
+        },
+        if limited {
+            " that meets the limits"
+        } else {
+            ""
+        },
+        placed
+            .nearest
+            .clone()
+            .unwrap_or_else(|| "none meets the limits".to_string())
+    ));
+    if limited {
+        text.push_str(
+            "# a cushion that breaks a limit shows the limits it breaks instead of a gap\n",
+        );
+    }
+    text + &catalog_table(result, placed.catalog, placed.placements).render(a.format.wide)
 }
 
 /// The lines under a front's table: how it was refined, the compromise and the knee.
