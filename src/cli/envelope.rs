@@ -8,8 +8,8 @@ use super::ModelArgs;
 use cushionopt::design::catalog::Catalog;
 // The library's builders, as the commands call them (`envelope::document`).
 pub use cushionopt::present::envelope::{
-    cushion_units, document, extra_json, numeric_extra_fields, objective_units, to_line, units,
-    Envelope,
+    cushion_units, document, extra_json, numeric_extra_fields, objective_units, to_line,
+    typed_document, units, Envelope,
 };
 use cushionopt::present::envelope::{QuestionGiven, ScenarioGiven};
 use cushionopt::study::{ObjectiveInfo, Scenario};

@@ -7,9 +7,10 @@ use super::{CliError, FormatArgs};
 use clap::{Args, Subcommand};
 use cushionopt::error::{Input, InputError, Location};
 use cushionopt::identify::drop::{self, DropMetrics, DropSummary};
-use cushionopt::identify::{self, load_deflection, CatalogRow, Estimate, Method};
+use cushionopt::identify::{self, load_deflection, CatalogRow, Estimate, Identified, Method};
 use cushionopt::units::{parse_quantity_with_unit, QuantityKind};
 use cushionopt::STANDARD_GRAVITY_M_S2 as G;
+use serde::Serialize;
 use serde_json::{json, Map, Value};
 
 #[derive(Args, Debug)]
@@ -251,42 +252,16 @@ fn append(row_args: &RowArgs, row: &CatalogRow) -> Result<(), CliError> {
     Ok(())
 }
 
-fn estimate_json(e: &Estimate) -> Value {
-    json!({"value": e.value, "low": e.low, "high": e.high})
-}
-
-fn metrics_json(m: &DropMetrics) -> Value {
-    json!({
-        "peak_impact_m_s2": m.peak_impact_m_s2,
-        "peak_impact_g": m.peak_impact_m_s2 / G,
-        "peak_time_s": m.peak_time_s,
-        "rebound_ratio": m.rebound_ratio,
-        "rebounds_above_10_percent": m.rebounds_above_10_percent,
-        "later_impacts_m_s2": m.later_impacts_m_s2,
-        "rebounds_m_s2": m.rebounds_m_s2,
-    })
-}
-
-fn cushion_units() -> Vec<(String, String)> {
-    let mut u = envelope::cushion_units();
-    u.extend(envelope::units(&[
-        ("natural_frequency_hz", "Hz"),
-        ("damping_ratio", "1"),
-        ("test_mass_kg", "kg"),
-        ("drop_height_m", "m"),
-        ("residual_rms_m_s2", "m/s2"),
-        ("noise_rms_m_s2", "m/s2"),
-        ("impact_time_s", "s"),
-        ("peak_impact_m_s2", "m/s2"),
-        ("peak_impact_g", "g"),
-        ("peak_time_s", "s"),
-        ("rebound_ratio", "1"),
-        ("later_impacts_m_s2", "m/s2"),
-        ("rebounds_m_s2", "m/s2"),
-        ("first_impact_s", "s"),
-        ("settling_period_s", "s"),
-    ]));
-    u
+/// `identify`'s document: the inputs as given around the identification
+/// ([`Identified`], typed in the library with the unit of each field).
+fn identify_document<F: Serialize>(
+    inputs: Map<String, Value>,
+    body: &Identified<F>,
+) -> Result<String, CliError> {
+    let units = envelope::units(&body.units());
+    envelope::typed_document("identify", inputs, &units, body)
+        .map(|doc| envelope::to_line(&doc))
+        .map_err(|e| CliError::Failure(e.to_string()))
 }
 
 /// The identified pair as a table: one row, intervals beside the values.
@@ -394,41 +369,7 @@ fn run_drop(a: &DropTestArgs) -> Result<String, CliError> {
             inputs.insert("test_mass_kg".into(), json!(mass.si));
             inputs.insert("drop_height_m".into(), json!(height.si));
             inputs.insert("append_to".into(), json!(a.row.append_to));
-            let mut body = Map::new();
-            body.insert("method".into(), json!("drop-test"));
-            body.insert("id".into(), json!(row.id));
-            body.insert("stiffness_n_per_m".into(), estimate_json(&k));
-            body.insert("damping_n_s_per_m".into(), estimate_json(&c));
-            body.insert(
-                "natural_frequency_hz".into(),
-                json!(fit.natural_frequency_hz),
-            );
-            body.insert("damping_ratio".into(), json!(fit.damping_ratio));
-            body.insert("impact_time_s".into(), json!(fit.impact_time_s));
-            body.insert("residual_rms_m_s2".into(), json!(fit.residual_rms_m_s2));
-            body.insert("noise_rms_m_s2".into(), json!(fit.noise_rms_m_s2));
-            body.insert("iterations".into(), json!(fit.iterations));
-            body.insert("metrics".into(), metrics_json(&fit.metrics));
-            body.insert("model_metrics".into(), metrics_json(&fit.model_metrics));
-            let l = &fit.linearity;
-            body.insert(
-                "linearity".into(),
-                json!({
-                    "amplitude_dependent": l.amplitude_dependent(),
-                    "first_impact_s": l.first_impact_s,
-                    "first_impact_model_s": l.first_impact_model_s,
-                    "settling_period_s": l.settling_period_s,
-                    "settling_period_model_s": l.settling_period_model_s,
-                    "residual_over_noise": finite_or_null(l.residual_over_noise),
-                    "findings": l.findings,
-                }),
-            );
-            envelope::to_line(&envelope::document(
-                "identify",
-                inputs,
-                &cushion_units(),
-                body,
-            ))
+            identify_document(inputs, &Identified::new(&row, &fit))?
         }
         Format::Csv => pair_table(
             &k,
@@ -471,14 +412,6 @@ fn run_drop(a: &DropTestArgs) -> Result<String, CliError> {
     };
     append(&a.row, &row)?;
     Ok(out)
-}
-
-fn finite_or_null(x: f64) -> Value {
-    if x.is_finite() {
-        json!(x)
-    } else {
-        Value::Null
-    }
 }
 
 fn drop_extra(m: &DropMetrics, residual: f64) -> Vec<(&'static str, &'static str, f64)> {
@@ -591,12 +524,6 @@ fn run_summary(a: &DropTestArgs) -> Result<String, CliError> {
         test_mass_kg: mass.si,
         date: row_date(&a.row)?,
     };
-    const ASSUMPTIONS: [&str; 4] = [
-        "the cushion is one linear spring and damper in unilateral contact (it pushes, never pulls)",
-        "the indenter is rigid and falls freely from the drop height: impact speed sqrt(2 g h)",
-        "the rebound ratio is the second impact's peak over the first's, both above 1 g",
-        "the intervals are the published values' rounding (half their last digit) carried through the inversion; the test's own scatter is not in them",
-    ];
     let out = match a.format.format {
         Format::Json => {
             let mut inputs = Map::new();
@@ -606,25 +533,7 @@ fn run_summary(a: &DropTestArgs) -> Result<String, CliError> {
             inputs.insert("drop_height_m".into(), json!(height.si));
             inputs.insert("source".into(), json!(source));
             inputs.insert("append_to".into(), json!(a.row.append_to));
-            let mut body = Map::new();
-            body.insert("method".into(), json!("drop-test-summary"));
-            body.insert("id".into(), json!(row.id));
-            body.insert("stiffness_n_per_m".into(), estimate_json(&k));
-            body.insert("damping_n_s_per_m".into(), estimate_json(&c));
-            body.insert(
-                "natural_frequency_hz".into(),
-                json!(fit.natural_frequency_hz),
-            );
-            body.insert("damping_ratio".into(), json!(fit.damping_ratio));
-            body.insert("iterations".into(), json!(fit.iterations));
-            body.insert("metrics".into(), metrics_json(&fit.metrics));
-            body.insert("assumptions".into(), json!(ASSUMPTIONS));
-            envelope::to_line(&envelope::document(
-                "identify",
-                inputs,
-                &cushion_units(),
-                body,
-            ))
+            identify_document(inputs, &Identified::new(&row, &fit))?
         }
         Format::Csv => pair_table(&k, &c, fit.natural_frequency_hz, fit.damping_ratio, &[]).csv(),
         Format::Table => {
@@ -644,7 +553,7 @@ fn run_summary(a: &DropTestArgs) -> Result<String, CliError> {
                 &metrics_lines(&fit.metrics, None)
                     .replace("# ISO 16840-2 metrics", "# the identified model reproduces"),
             );
-            for line in ASSUMPTIONS {
+            for line in drop::SUMMARY_ASSUMPTIONS {
                 s.push_str(&format!("# assumed: {line}\n"));
             }
             s
@@ -729,46 +638,7 @@ fn run_load_deflection(a: &LoadDeflectionArgs) -> Result<String, CliError> {
             inputs.insert("model".into(), json!(model.id()));
             inputs.insert("occupant_mass_kg".into(), json!(occupant));
             inputs.insert("append_to".into(), json!(a.row.append_to));
-            let mut body = Map::new();
-            body.insert("method".into(), json!("load-deflection"));
-            body.insert("id".into(), json!(row.id));
-            body.insert("load_n".into(), json!(fit.load_n));
-            body.insert("stiffness_n_per_m".into(), estimate_json(&k));
-            body.insert(
-                "secant_stiffness_n_per_m".into(),
-                json!(fit.secant_stiffness_n_per_m),
-            );
-            body.insert("sag_m".into(), json!(fit.sag_m));
-            body.insert("loading_energy_j".into(), json!(fit.loading_energy_j));
-            body.insert("loss_j".into(), json!(fit.loss_j));
-            body.insert("hysteresis_loss".into(), json!(fit.hysteresis_loss));
-            body.insert("loss_factor".into(), json!(fit.loss_factor));
-            body.insert(
-                "equivalent_damping_n_s_per_m".into(),
-                json!(fit.equivalent_damping_n_s_per_m),
-            );
-            body.insert(
-                "natural_frequency_hz".into(),
-                json!(fit.natural_frequency_hz),
-            );
-            body.insert("damping_ratio".into(), json!(fit.damping_ratio));
-            body.insert("residual_rms_n".into(), json!(fit.residual_rms_n));
-            let mut units = envelope::units(&[
-                ("stiffness_n_per_m", "N/m"),
-                ("secant_stiffness_n_per_m", "N/m"),
-                ("equivalent_damping_n_s_per_m", "N*s/m"),
-                ("load_n", "N"),
-                ("sag_m", "m"),
-                ("loading_energy_j", "J"),
-                ("loss_j", "J"),
-                ("hysteresis_loss", "1"),
-                ("loss_factor", "1"),
-                ("natural_frequency_hz", "Hz"),
-                ("damping_ratio", "1"),
-                ("residual_rms_n", "N"),
-            ]);
-            units.push(("occupant_mass_kg".into(), "kg".into()));
-            envelope::to_line(&envelope::document("identify", inputs, &units, body))
+            identify_document(inputs, &Identified::new(&row, &fit))?
         }
         Format::Csv | Format::Table => {
             let mut t = Table::new(vec![
@@ -970,63 +840,7 @@ fn run_transmissibility(a: &TransmissibilityArgs) -> Result<String, CliError> {
             inputs.insert("segment".into(), json!(a.segment));
             inputs.insert("min_coherence".into(), json!(a.min_coherence));
             inputs.insert("append_to".into(), json!(a.row.append_to));
-            let mut body = Map::new();
-            body.insert("method".into(), json!(method.name()));
-            body.insert("id".into(), json!(row.id));
-            body.insert("stiffness_n_per_m".into(), estimate_json(&k));
-            body.insert("damping_n_s_per_m".into(), estimate_json(&c));
-            body.insert(
-                "natural_frequency_hz".into(),
-                json!(fit.natural_frequency_hz),
-            );
-            body.insert("damping_ratio".into(), json!(fit.damping_ratio));
-            body.insert("band_hz".into(), json!([fit.band_hz.0, fit.band_hz.1]));
-            body.insert("sample_rate_hz".into(), json!(sp.sample_rate_hz));
-            body.insert("segment_len".into(), json!(sp.segment_len));
-            body.insert("segments".into(), json!(sp.segments));
-            body.insert("resolution_hz".into(), json!(df));
-            body.insert("bins_in_band".into(), json!(fit.bins_in_band));
-            body.insert("bins_used".into(), json!(fit.bins_used));
-            body.insert("residual_rms".into(), json!(fit.residual_rms));
-            body.insert("residual_over_noise".into(), json!(fit.residual_over_noise));
-            body.insert("iterations".into(), json!(fit.iterations));
-            body.insert(
-                "linearity".into(),
-                json!({
-                    "amplitude_dependent": fit.amplitude_dependent(),
-                    "findings": fit.findings,
-                }),
-            );
-            let bins: Vec<usize> = (0..sp.frequency_hz.len())
-                .filter(|&b| {
-                    sp.frequency_hz[b] >= fit.band_hz.0 && sp.frequency_hz[b] <= fit.band_hz.1
-                })
-                .collect();
-            body.insert(
-                "spectrum".into(),
-                json!({
-                    "frequency_hz": bins.iter().map(|&b| sp.frequency_hz[b]).collect::<Vec<_>>(),
-                    "h1_re": bins.iter().map(|&b| sp.h1[b].re).collect::<Vec<_>>(),
-                    "h1_im": bins.iter().map(|&b| sp.h1[b].im).collect::<Vec<_>>(),
-                    "coherence": bins.iter().map(|&b| sp.coherence[b]).collect::<Vec<_>>(),
-                    "model_re": bins.iter().map(|&b| fit.model_h[b].re).collect::<Vec<_>>(),
-                    "model_im": bins.iter().map(|&b| fit.model_h[b].im).collect::<Vec<_>>(),
-                    "used": bins.iter().map(|&b| fit.used[b]).collect::<Vec<_>>(),
-                }),
-            );
-            let mut units = cushion_units();
-            units.extend(envelope::units(&[
-                ("band_hz", "Hz"),
-                ("sample_rate_hz", "Hz"),
-                ("resolution_hz", "Hz"),
-                ("residual_rms", "1"),
-                ("residual_over_noise", "1"),
-                ("spectrum.frequency_hz", "Hz"),
-                ("spectrum.h1_re", "1"),
-                ("spectrum.h1_im", "1"),
-                ("spectrum.coherence", "1"),
-            ]));
-            envelope::to_line(&envelope::document("identify", inputs, &units, body))
+            identify_document(inputs, &Identified::new(&row, &fit))?
         }
         Format::Csv => {
             pair_table(&k, &c, fit.natural_frequency_hz, fit.damping_ratio, &extra).csv()

@@ -15,6 +15,7 @@
 
 use crate::error::{Error, Input, InputError, Location, Result};
 use crate::STANDARD_GRAVITY_M_S2 as G;
+use serde::{Serialize, Serializer};
 
 /// A drop test's indenter and cushion: everything the record depends on but the impact time.
 #[derive(Debug, Clone, Copy, PartialEq)]
@@ -349,6 +350,32 @@ pub struct DropMetrics {
     pub rebounds_above_10_percent: usize,
 }
 
+/// As a document writes them: the fields, and the peak in g beside the peak in m/s².
+impl Serialize for DropMetrics {
+    fn serialize<S: Serializer>(&self, s: S) -> std::result::Result<S::Ok, S::Error> {
+        #[derive(Serialize)]
+        struct Written<'a> {
+            peak_impact_m_s2: f64,
+            peak_impact_g: f64,
+            peak_time_s: f64,
+            rebound_ratio: Option<f64>,
+            rebounds_above_10_percent: usize,
+            later_impacts_m_s2: &'a [f64],
+            rebounds_m_s2: &'a [f64],
+        }
+        Written {
+            peak_impact_m_s2: self.peak_impact_m_s2,
+            peak_impact_g: self.peak_impact_m_s2 / G,
+            peak_time_s: self.peak_time_s,
+            rebound_ratio: self.rebound_ratio,
+            rebounds_above_10_percent: self.rebounds_above_10_percent,
+            later_impacts_m_s2: &self.later_impacts_m_s2,
+            rebounds_m_s2: &self.rebounds_m_s2,
+        }
+        .serialize(s)
+    }
+}
+
 /// The metrics of a sampled record, lobes smaller than `floor_m_s2` (the noise) ignored.
 /// Peaks are refined by a parabola through the three samples around each.
 pub fn metrics(times_s: &[f64], accel_m_s2: &[f64], floor_m_s2: f64) -> DropMetrics {
@@ -442,7 +469,7 @@ fn refine_min(times_s: &[f64], a: &[f64], i: usize) -> (f64, f64) {
 }
 
 /// A value with its 95 % confidence interval.
-#[derive(Debug, Clone, Copy, PartialEq)]
+#[derive(Debug, Clone, Copy, PartialEq, Serialize)]
 pub struct Estimate {
     /// The estimate.
     pub value: f64,
@@ -468,8 +495,8 @@ pub struct DropRecord {
     pub lines: Vec<usize>,
 }
 
-/// What the fit found.
-#[derive(Debug, Clone, PartialEq)]
+/// What the fit found (a document writes every field).
+#[derive(Debug, Clone, PartialEq, Serialize)]
 pub struct DropFit {
     /// k, N/m, with its 95 % interval.
     pub stiffness_n_per_m: Estimate,
@@ -516,6 +543,33 @@ impl Linearity {
     /// True when the record shows amplitude-dependent behaviour.
     pub fn amplitude_dependent(&self) -> bool {
         !self.findings.is_empty()
+    }
+}
+
+/// As a document writes it: the verdict ([`Linearity::amplitude_dependent`]) and the fields
+/// behind it (a ratio that is not finite as null).
+impl Serialize for Linearity {
+    fn serialize<S: Serializer>(&self, s: S) -> std::result::Result<S::Ok, S::Error> {
+        #[derive(Serialize)]
+        struct Written<'a> {
+            amplitude_dependent: bool,
+            first_impact_s: Option<f64>,
+            first_impact_model_s: Option<f64>,
+            settling_period_s: Option<f64>,
+            settling_period_model_s: Option<f64>,
+            residual_over_noise: Option<f64>,
+            findings: &'a [String],
+        }
+        Written {
+            amplitude_dependent: self.amplitude_dependent(),
+            first_impact_s: self.first_impact_s,
+            first_impact_model_s: self.first_impact_model_s,
+            settling_period_s: self.settling_period_s,
+            settling_period_model_s: self.settling_period_model_s,
+            residual_over_noise: Some(self.residual_over_noise).filter(|r| r.is_finite()),
+            findings: &self.findings,
+        }
+        .serialize(s)
     }
 }
 
@@ -1037,6 +1091,40 @@ pub struct SummaryFit {
     pub damping_ratio: f64,
     /// Newton iterations.
     pub iterations: usize,
+}
+
+/// What [`invert_summary`] assumes, in words: a document and a table say them beside the pair.
+pub const SUMMARY_ASSUMPTIONS: [&str; 4] = [
+    "the cushion is one linear spring and damper in unilateral contact (it pushes, never pulls)",
+    "the indenter is rigid and falls freely from the drop height: impact speed sqrt(2 g h)",
+    "the rebound ratio is the second impact's peak over the first's, both above 1 g",
+    "the intervals are the published values' rounding (half their last digit) carried through the inversion; the test's own scatter is not in them",
+];
+
+/// As a document writes it: the fields and [`SUMMARY_ASSUMPTIONS`].
+impl Serialize for SummaryFit {
+    fn serialize<S: Serializer>(&self, s: S) -> std::result::Result<S::Ok, S::Error> {
+        #[derive(Serialize)]
+        struct Written<'a> {
+            stiffness_n_per_m: Estimate,
+            damping_n_s_per_m: Estimate,
+            natural_frequency_hz: f64,
+            damping_ratio: f64,
+            iterations: usize,
+            metrics: &'a DropMetrics,
+            assumptions: [&'static str; 4],
+        }
+        Written {
+            stiffness_n_per_m: self.stiffness_n_per_m,
+            damping_n_s_per_m: self.damping_n_s_per_m,
+            natural_frequency_hz: self.natural_frequency_hz,
+            damping_ratio: self.damping_ratio,
+            iterations: self.iterations,
+            metrics: &self.metrics,
+            assumptions: SUMMARY_ASSUMPTIONS,
+        }
+        .serialize(s)
+    }
 }
 
 /// The model's metrics at a fine sampling (the continuous record, peaks refined).

@@ -15,6 +15,7 @@
 use crate::error::{Error, InputError, Location, Result};
 use crate::model::system::System;
 use crate::model::Model;
+use serde::Serialize;
 
 /// A load–deflection record, loading then unloading, SI.
 #[derive(Debug, Clone, PartialEq)]
@@ -60,8 +61,9 @@ pub fn cushion_static_load_n(model: &Model) -> Result<f64> {
     Ok(model.cushion().stiffness_n_per_m * sag)
 }
 
-/// What the load–deflection test gives at the occupant's load.
-#[derive(Debug, Clone, PartialEq)]
+/// What the load–deflection test gives at the occupant's load (a document writes every field
+/// but the load's mass, which is its catalogue row's test mass).
+#[derive(Debug, Clone, PartialEq, Serialize)]
 pub struct LoadDeflectionFit {
     /// The load the cushion carries, N.
     pub load_n: f64,
@@ -89,6 +91,7 @@ pub struct LoadDeflectionFit {
     /// r.m.s. of the local line's residual, N.
     pub residual_rms_n: f64,
     /// The mass the load stands for, kg (load / g).
+    #[serde(skip)]
     pub load_mass_kg: f64,
 }
 

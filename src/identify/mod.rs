@@ -6,7 +6,8 @@
 //!
 //! Each form returns the pair with its 95 % intervals, the residual and what the pair means at
 //! the test's mass (natural frequency, damping ratio), and [`CatalogRow`] turns it into a
-//! catalogue row with its provenance (method, source, test mass, date).
+//! catalogue row with its provenance (method, source, test mass, date). [`Identified`] is the
+//! body of the identification's document (`identify`'s JSON), with the unit of each field.
 
 pub mod drop;
 pub mod load_deflection;
@@ -14,6 +15,7 @@ pub mod transmissibility;
 
 use crate::error::{InputError, Location, Result};
 pub use drop::Estimate;
+use serde::{Serialize, Serializer};
 
 /// Reads named numeric columns of a CSV record: the header's names are matched exactly (after
 /// trimming); `wanted` lists the alternatives for each column with the scale that makes SI of
@@ -163,6 +165,109 @@ impl Method {
             Method::Transmissibility => "transmissibility",
             Method::SeatPad => "transmissibility-in-chair",
         }
+    }
+
+    /// The unit of each numeric field of its document, by field name ("1" for a ratio).
+    pub fn units(self) -> Vec<(&'static str, &'static str)> {
+        match self {
+            Method::DropTest | Method::DropTestSummary => [CUSHION_UNITS, DROP_TEST_UNITS].concat(),
+            Method::Transmissibility | Method::SeatPad => {
+                [CUSHION_UNITS, DROP_TEST_UNITS, TRANSMISSIBILITY_UNITS].concat()
+            }
+            Method::LoadDeflection => LOAD_DEFLECTION_UNITS.to_vec(),
+        }
+    }
+}
+
+/// As a document writes it: its name ([`Method::name`]).
+impl Serialize for Method {
+    fn serialize<S: Serializer>(&self, s: S) -> std::result::Result<S::Ok, S::Error> {
+        s.serialize_str(self.name())
+    }
+}
+
+/// The units of the identified pair.
+const CUSHION_UNITS: &[(&str, &str)] =
+    &[("stiffness_n_per_m", "N/m"), ("damping_n_s_per_m", "N*s/m")];
+
+/// The units of a drop test's fields (the record's and the summary's), and of the fields of
+/// the shaker tests' documents that share their names.
+const DROP_TEST_UNITS: &[(&str, &str)] = &[
+    ("natural_frequency_hz", "Hz"),
+    ("damping_ratio", "1"),
+    ("test_mass_kg", "kg"),
+    ("drop_height_m", "m"),
+    ("residual_rms_m_s2", "m/s2"),
+    ("noise_rms_m_s2", "m/s2"),
+    ("impact_time_s", "s"),
+    ("peak_impact_m_s2", "m/s2"),
+    ("peak_impact_g", "g"),
+    ("peak_time_s", "s"),
+    ("rebound_ratio", "1"),
+    ("later_impacts_m_s2", "m/s2"),
+    ("rebounds_m_s2", "m/s2"),
+    ("first_impact_s", "s"),
+    ("settling_period_s", "s"),
+];
+
+/// The units of a shaker test's own fields.
+const TRANSMISSIBILITY_UNITS: &[(&str, &str)] = &[
+    ("band_hz", "Hz"),
+    ("sample_rate_hz", "Hz"),
+    ("resolution_hz", "Hz"),
+    ("residual_rms", "1"),
+    ("residual_over_noise", "1"),
+    ("spectrum.frequency_hz", "Hz"),
+    ("spectrum.h1_re", "1"),
+    ("spectrum.h1_im", "1"),
+    ("spectrum.coherence", "1"),
+];
+
+/// The units of a load–deflection test's fields (and the occupant's mass in its inputs).
+const LOAD_DEFLECTION_UNITS: &[(&str, &str)] = &[
+    ("stiffness_n_per_m", "N/m"),
+    ("secant_stiffness_n_per_m", "N/m"),
+    ("equivalent_damping_n_s_per_m", "N*s/m"),
+    ("load_n", "N"),
+    ("sag_m", "m"),
+    ("loading_energy_j", "J"),
+    ("loss_j", "J"),
+    ("hysteresis_loss", "1"),
+    ("loss_factor", "1"),
+    ("natural_frequency_hz", "Hz"),
+    ("damping_ratio", "1"),
+    ("residual_rms_n", "N"),
+    ("occupant_mass_kg", "kg"),
+];
+
+/// An identification as the body of its document: how the cushion was identified, the id its
+/// catalogue row gives it, and the fit's fields beside them ([`drop::DropFit`],
+/// [`drop::SummaryFit`], [`load_deflection::LoadDeflectionFit`],
+/// [`transmissibility::TransmissibilityFit`]).
+#[derive(Debug, Serialize)]
+pub struct Identified<'a, F> {
+    /// How it was identified.
+    pub method: Method,
+    /// The id of its catalogue row.
+    pub id: &'a str,
+    /// What the test gave.
+    #[serde(flatten)]
+    pub fit: &'a F,
+}
+
+impl<'a, F> Identified<'a, F> {
+    /// The identification of `row` by `fit`.
+    pub fn new(row: &'a CatalogRow, fit: &'a F) -> Identified<'a, F> {
+        Identified {
+            method: row.method,
+            id: &row.id,
+            fit,
+        }
+    }
+
+    /// The unit of each numeric field of the document, by field name ([`Method::units`]).
+    pub fn units(&self) -> Vec<(&'static str, &'static str)> {
+        self.method.units()
     }
 }
 

@@ -43,6 +43,7 @@ use crate::identify::drop::{Estimate, Z95};
 use crate::model::{End, Model};
 use nalgebra::{DMatrix, DVector, Matrix2, Vector2};
 use num_complex::Complex64;
+use serde::{Serialize, Serializer};
 use std::f64::consts::PI;
 
 /// A shaker record: the platform's (or chair frame's) and the top's (mass or seat pad's)
@@ -486,6 +487,95 @@ impl TransmissibilityFit {
     /// True when the record shows more than one linear cushion can do.
     pub fn amplitude_dependent(&self) -> bool {
         self.residual_over_noise > RESIDUAL_OVER_NOISE_LIMIT
+    }
+
+    /// The spectra's resolution, Hz a bin.
+    pub fn resolution_hz(&self) -> f64 {
+        self.spectra.sample_rate_hz / self.spectra.segment_len as f64
+    }
+
+    /// The bins of the band fitted, in order.
+    pub fn band_bins(&self) -> Vec<usize> {
+        let f = &self.spectra.frequency_hz;
+        (0..f.len())
+            .filter(|&b| f[b] >= self.band_hz.0 && f[b] <= self.band_hz.1)
+            .collect()
+    }
+}
+
+/// As a document writes it: the pair and what it means at the test mass, the estimate's
+/// resolution and bins, the verdict with its findings, and the spectra over the band fitted
+/// (the estimate, its coherence and the fitted model, bin by bin, each bin marked fitted or not).
+/// The test mass is the document's input, not written here.
+impl Serialize for TransmissibilityFit {
+    fn serialize<S: Serializer>(&self, s: S) -> std::result::Result<S::Ok, S::Error> {
+        #[derive(Serialize)]
+        struct Linearity<'a> {
+            amplitude_dependent: bool,
+            findings: &'a [String],
+        }
+        #[derive(Serialize)]
+        struct Spectrum {
+            frequency_hz: Vec<f64>,
+            h1_re: Vec<f64>,
+            h1_im: Vec<f64>,
+            coherence: Vec<f64>,
+            model_re: Vec<f64>,
+            model_im: Vec<f64>,
+            used: Vec<bool>,
+        }
+        #[derive(Serialize)]
+        struct Written<'a> {
+            stiffness_n_per_m: Estimate,
+            damping_n_s_per_m: Estimate,
+            natural_frequency_hz: f64,
+            damping_ratio: f64,
+            band_hz: (f64, f64),
+            sample_rate_hz: f64,
+            segment_len: usize,
+            segments: usize,
+            resolution_hz: f64,
+            bins_in_band: usize,
+            bins_used: usize,
+            residual_rms: f64,
+            residual_over_noise: f64,
+            iterations: usize,
+            linearity: Linearity<'a>,
+            spectrum: Spectrum,
+        }
+        let sp = &self.spectra;
+        let bins = self.band_bins();
+        let each = |f: &dyn Fn(usize) -> f64| bins.iter().map(|&b| f(b)).collect::<Vec<f64>>();
+        Written {
+            stiffness_n_per_m: self.stiffness_n_per_m,
+            damping_n_s_per_m: self.damping_n_s_per_m,
+            natural_frequency_hz: self.natural_frequency_hz,
+            damping_ratio: self.damping_ratio,
+            band_hz: self.band_hz,
+            sample_rate_hz: sp.sample_rate_hz,
+            segment_len: sp.segment_len,
+            segments: sp.segments,
+            resolution_hz: self.resolution_hz(),
+            bins_in_band: self.bins_in_band,
+            bins_used: self.bins_used,
+            residual_rms: self.residual_rms,
+            residual_over_noise: self.residual_over_noise,
+            iterations: self.iterations,
+            linearity: Linearity {
+                amplitude_dependent: self.amplitude_dependent(),
+                findings: &self.findings,
+            },
+            spectrum: Spectrum {
+                frequency_hz: each(&|b| sp.frequency_hz[b]),
+                h1_re: each(&|b| sp.h1[b].re),
+                h1_im: each(&|b| sp.h1[b].im),
+                coherence: each(&|b| sp.coherence[b]),
+                model_re: each(&|b| self.model_h[b].re),
+                model_im: each(&|b| self.model_h[b].im),
+                used: bins.iter().map(|&b| self.used[b]).collect(),
+            },
+        }
+        .serialize(s)
     }
 }
 

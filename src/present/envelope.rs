@@ -78,6 +78,22 @@ pub fn document(
     Envelope::new(name, inputs, units).around(body)
 }
 
+/// A whole document around a typed body (a struct written as a JSON object, such as
+/// [`crate::identify::Identified`]): as [`document`], its keys sorted alphabetically.
+pub fn typed_document(
+    name: &str,
+    inputs: Map<String, Value>,
+    units: &[(String, String)],
+    body: &impl Serialize,
+) -> serde_json::Result<Value> {
+    match serde_json::to_value(body)? {
+        Value::Object(body) => Ok(document(name, inputs, units, body)),
+        _ => Err(serde::ser::Error::custom(
+            "a document's body is written as a JSON object",
+        )),
+    }
+}
+
 /// The document as one line of text.
 pub fn to_line(doc: &Value) -> String {
     doc.to_string() + "\n"
