@@ -635,9 +635,85 @@ pub fn fit(
     options: &FitOptions,
 ) -> Result<TransmissibilityFit> {
     let fs = record.check()?;
+    let len = segment_length(record, options.segment_len, fs)?;
+    check_min_coherence(options.min_coherence)?;
+    let spectra = welch_h1(&record.base_m_s2, &record.top_m_s2, fs, len)?;
+    let df = fs / len as f64;
+    let (lo, hi) = fitted_band(record, options.band_hz, fs, df)?;
+    let k_lo = (lo / df).ceil() as usize;
+    let k_hi = (hi / df).floor() as usize;
+    let in_band: Vec<usize> = (k_lo..=k_hi).collect();
+    let used_bins = coherent_bins(record, &spectra, &in_band, (lo, hi), options.min_coherence)?;
+    let window = hann(len);
+    let model = SmoothedModel::new(carrier, &window, (k_lo, k_hi), df)?;
+    let weights = bin_weights(&spectra, &used_bins);
+    let residual = |th: &[f64; 2]| -> Vec<f64> {
+        let (k, c) = (th[0].exp(), th[1].exp());
+        let mut r = Vec::with_capacity(2 * used_bins.len());
+        for (i, &bin) in used_bins.iter().enumerate() {
+            let e = (spectra.h1[bin] - model.at(k, c, bin)) * weights[i];
+            r.push(e.re);
+            r.push(e.im);
+        }
+        r
+    };
+    let m = carrier.test_mass_kg;
+    let start = starting_point(&spectra, &used_bins, m, &residual);
+    let (theta, res, jac, iterations) = levenberg_marquardt(&residual, start);
+    let cov = sandwich_covariance(&jac, &res, &used_bins, &window)?;
+    let sd = [cov[(0, 0)].max(0.0).sqrt(), cov[(1, 1)].max(0.0).sqrt()];
+    let interval = |v: f64, s: f64| Estimate {
+        value: v.exp(),
+        low: (v - Z95 * s).exp(),
+        high: (v + Z95 * s).exp(),
+    };
+    let (k, c) = (theta[0].exp(), theta[1].exp());
+    let mut model_h = vec![Complex64::new(0.0, 0.0); spectra.h1.len()];
+    let mut used = vec![false; spectra.h1.len()];
+    for &bin in &in_band {
+        model_h[bin] = model.at(k, c, bin);
+    }
+    for &bin in &used_bins {
+        used[bin] = true;
+    }
+    let residual_rms = (used_bins
+        .iter()
+        .map(|&b| (spectra.h1[b] - model_h[b]).norm_sqr())
+        .sum::<f64>()
+        / used_bins.len() as f64)
+        .sqrt();
+    let natural_frequency_hz = (k / m).sqrt() / (2.0 * PI);
+    let damping_ratio = c / (2.0 * (k * m).sqrt());
+    let ratio = (sum_of_squares(&res) / res.len() as f64).sqrt();
+    Ok(TransmissibilityFit {
+        stiffness_n_per_m: interval(theta[0], sd[0]),
+        damping_n_s_per_m: interval(theta[1], sd[1]),
+        natural_frequency_hz,
+        damping_ratio,
+        test_mass_kg: m,
+        band_hz: (lo, hi),
+        bins_in_band: in_band.len(),
+        bins_used: used_bins.len(),
+        residual_rms,
+        residual_over_noise: ratio,
+        spectra,
+        model_h,
+        used,
+        findings: fit_findings(ratio, natural_frequency_hz, damping_ratio, (lo, hi), df),
+        iterations,
+    })
+}
+
+/// The sum of the squares of `v`.
+fn sum_of_squares(v: &[f64]) -> f64 {
+    v.iter().map(|x| x * x).sum::<f64>()
+}
+
+/// The Welch segment's samples: the one asked for or the default, refused when it leaves the
+/// record fewer than [`MIN_SEGMENTS`] segments.
+fn segment_length(record: &ShakerRecord, asked: Option<usize>, fs: f64) -> Result<usize> {
     let n = record.times_s.len();
-    let src = || Location::new(&record.source);
-    let len = match options.segment_len {
+    let len = match asked {
         Some(l) => {
             if l < MIN_SEGMENT_LEN || l > n || (n - l) / (l - l / 2) + 1 < MIN_SEGMENTS {
                 return Err(InputError::new(format!(
@@ -661,29 +737,39 @@ pub fn fit(
         return Err(InputError::new(format!(
             "the record has {n} samples, too few for {MIN_SEGMENTS} segments of {len}"
         ))
-        .at(src())
+        .at(Location::new(&record.source))
         .hint("record longer: a minute or more of broadband vibration")
         .into());
     }
-    if !(options.min_coherence.is_finite()
-        && options.min_coherence >= 0.0
-        && options.min_coherence < 1.0)
-    {
+    Ok(len)
+}
+
+/// Refuses a coherence threshold γ² outside [0, 1).
+fn check_min_coherence(min_coherence: f64) -> Result<()> {
+    if !(0.0..1.0).contains(&min_coherence) {
         return Err(InputError::new(format!(
-            "a coherence threshold of {} is not between 0 and 1",
-            options.min_coherence
+            "a coherence threshold of {min_coherence} is not between 0 and 1"
         ))
         .at(Location::of(Input::MinCoherence))
         .hint("give γ² between 0 and 1, for example 0.9")
         .into());
     }
-    let spectra = welch_h1(&record.base_m_s2, &record.top_m_s2, fs, len)?;
-    let df = fs / len as f64;
+    Ok(())
+}
+
+/// The band fitted, Hz: the one asked for, refused beyond what the record resolves (three bins
+/// above 0 Hz, the kernel's reach below 80 % of Nyquist), or the default 0.5–80 Hz within that.
+fn fitted_band(
+    record: &ShakerRecord,
+    asked: Option<(f64, f64)>,
+    fs: f64,
+    df: f64,
+) -> Result<(f64, f64)> {
     let nyquist = fs / 2.0;
     // Bins 0–2 carry the segments' mean removal; the kernel reaches KERNEL_BINS past the top.
     let edge_lo = 3.0 * df;
     let edge_hi = 0.8 * nyquist - KERNEL_BINS as f64 * df;
-    let (lo, hi) = match options.band_hz {
+    let (lo, hi) = match asked {
         Some((lo, hi)) => {
             if !(lo.is_finite() && hi.is_finite() && lo > 0.0 && hi > lo) {
                 return Err(
@@ -716,17 +802,26 @@ pub fn fit(
             crate::units::significant(df, 4),
             crate::units::significant(fs, 4)
         ))
-        .at(src())
+        .at(Location::new(&record.source))
         .hint("record faster (several hundred Hz) and longer (a minute or more)")
         .into());
     }
-    let k_lo = (lo / df).ceil() as usize;
-    let k_hi = (hi / df).floor() as usize;
-    let in_band: Vec<usize> = (k_lo..=k_hi).collect();
+    Ok((lo, hi))
+}
+
+/// The bins of the band coherent enough to be fitted (γ² at least the threshold, Ĥ not 0),
+/// refused when fewer than ten.
+fn coherent_bins(
+    record: &ShakerRecord,
+    spectra: &Spectra,
+    in_band: &[usize],
+    (lo, hi): (f64, f64),
+    min_coherence: f64,
+) -> Result<Vec<usize>> {
     let used_bins: Vec<usize> = in_band
         .iter()
         .copied()
-        .filter(|&k| spectra.coherence[k] >= options.min_coherence && spectra.h1[k].norm() > 0.0)
+        .filter(|&k| spectra.coherence[k] >= min_coherence && spectra.h1[k].norm() > 0.0)
         .collect();
     if used_bins.len() < 10 {
         return Err(InputError::new(format!(
@@ -735,34 +830,63 @@ pub fn fit(
             in_band.len(),
             crate::units::significant(lo, 4),
             crate::units::significant(hi, 4),
-            options.min_coherence
+            min_coherence
         ))
-        .at(src())
+        .at(Location::new(&record.source))
         .hint("excite the base with broadband vibration over the band (not a single tone), check that both channels are the same test, or lower the coherence threshold")
         .into());
     }
-    // The model on a fine grid (an eighth of a bin) over the band and the kernel's reach; a
-    // real system has T(−f) = conj T(f), and T(0) = 1 (everything above the cushion rests on it).
-    let q = KERNEL_STEPS as i64;
-    let reach = (KERNEL_BINS * KERNEL_STEPS) as i64;
-    let g_lo = k_lo as i64 * q - reach;
-    let g_hi = k_hi as i64 * q + reach;
-    let grid: Vec<Option<(f64, Complex64, Complex64, bool)>> = (g_lo..=g_hi)
-        .map(|g| {
-            if g == 0 {
-                return Ok(None);
-            }
-            let w = 2.0 * PI * g.unsigned_abs() as f64 * df / q as f64;
-            carrier.alpha_beta(w).map(|(a, b)| Some((w, a, b, g < 0)))
+    Ok(used_bins)
+}
+
+/// The carrier's transmissibility as the H1 estimate expects it: smoothed by the window's power
+/// kernel, from the carrier's α and β on a grid of an eighth of a bin.
+struct SmoothedModel {
+    /// (ω, α, β, whether the frequency is negative) at each grid point; None at 0 Hz.
+    grid: Vec<Option<(f64, Complex64, Complex64, bool)>>,
+    /// The window's power kernel ([`kernel`]).
+    kernel: Vec<f64>,
+    /// The first grid point, in eighths of a bin.
+    g_lo: i64,
+}
+
+impl SmoothedModel {
+    /// The grid over the bins `k_lo..=k_hi` and the kernel's reach either side; a real system
+    /// has T(−f) = conj T(f), and T(0) = 1 (everything above the cushion rests on it).
+    fn new(
+        carrier: &Carrier,
+        window: &[f64],
+        (k_lo, k_hi): (usize, usize),
+        df: f64,
+    ) -> Result<SmoothedModel> {
+        let q = KERNEL_STEPS as i64;
+        let reach = (KERNEL_BINS * KERNEL_STEPS) as i64;
+        let g_lo = k_lo as i64 * q - reach;
+        let g_hi = k_hi as i64 * q + reach;
+        let grid = (g_lo..=g_hi)
+            .map(|g| {
+                if g == 0 {
+                    return Ok(None);
+                }
+                let w = 2.0 * PI * g.unsigned_abs() as f64 * df / q as f64;
+                carrier.alpha_beta(w).map(|(a, b)| Some((w, a, b, g < 0)))
+            })
+            .collect::<Result<_>>()?;
+        Ok(SmoothedModel {
+            grid,
+            kernel: kernel(window),
+            g_lo,
         })
-        .collect::<Result<_>>()?;
-    let window = hann(len);
-    let kern = kernel(&window);
-    let smoothed = |k: f64, c: f64, bin: usize| -> Complex64 {
-        let centre = (bin as i64 * q - g_lo) as usize;
+    }
+
+    /// The expected estimate at `bin` of the cushion (k, c).
+    fn at(&self, k: f64, c: f64, bin: usize) -> Complex64 {
+        let q = KERNEL_STEPS as i64;
+        let reach = (KERNEL_BINS * KERNEL_STEPS) as i64;
+        let centre = (bin as i64 * q - self.g_lo) as usize;
         let mut s = Complex64::new(0.0, 0.0);
-        for (j, kv) in kern.iter().enumerate() {
-            let t = match grid[centre + j - reach as usize] {
+        for (j, kv) in self.kernel.iter().enumerate() {
+            let t = match self.grid[centre + j - reach as usize] {
                 None => Complex64::new(1.0, 0.0),
                 Some((w, a, b, negative)) => {
                     let t = t_of(k, c, w, a, b);
@@ -776,33 +900,35 @@ pub fn fit(
             s += t * *kv;
         }
         s
-    };
+    }
+}
+
+/// Each fitted bin's weight: √2 over the H1 estimate's random error, var(Ĥ − H) ≈
+/// (1 − γ²)|H|² / (γ² n_d).
+fn bin_weights(spectra: &Spectra, used_bins: &[usize]) -> Vec<f64> {
     let nd = spectra.segments as f64;
-    let weights: Vec<f64> = used_bins
+    used_bins
         .iter()
         .map(|&k| {
             let g2 = spectra.coherence[k];
             let var = (1.0 - g2).max(1e-12) / g2 * spectra.h1[k].norm_sqr() / nd;
             (2.0 / var).sqrt()
         })
-        .collect();
-    let residual = |th: &[f64; 2]| -> Vec<f64> {
-        let (k, c) = (th[0].exp(), th[1].exp());
-        let mut r = Vec::with_capacity(2 * used_bins.len());
-        for (i, &bin) in used_bins.iter().enumerate() {
-            let e = (spectra.h1[bin] - smoothed(k, c, bin)) * weights[i];
-            r.push(e.re);
-            r.push(e.im);
-        }
-        r
-    };
-    let ss = |v: &[f64]| v.iter().map(|x| x * x).sum::<f64>();
-    // The start: the peak of |Ĥ| (T's peak is near f_n; its height gives ζ), then a grid.
+        .collect()
+}
+
+/// The fit's start (ln k, ln c): the peak of |Ĥ| (T's peak is near f_n; its height gives ζ),
+/// then the best of a 13 × 13 grid a factor 8 either way of it.
+fn starting_point(
+    spectra: &Spectra,
+    used_bins: &[usize],
+    m: f64,
+    residual: &dyn Fn(&[f64; 2]) -> Vec<f64>,
+) -> [f64; 2] {
     let (peak_bin, peak) = used_bins
         .iter()
         .map(|&k| (k, spectra.h1[k].norm()))
         .fold((used_bins[0], 0.0), |b, x| if x.1 > b.1 { x } else { b });
-    let m = carrier.test_mass_kg;
     let k0 = m * (2.0 * PI * spectra.frequency_hz[peak_bin]).powi(2);
     let zeta0 = if peak > 1.05 {
         (0.5 / (peak * peak - 1.0).sqrt()).clamp(0.02, 2.0)
@@ -816,18 +942,27 @@ pub fn fit(
             let zeta = zeta0 * 8f64.powf(-1.0 + 2.0 * j as f64 / 12.0);
             let c = zeta * 2.0 * (k * m).sqrt();
             let th = [k.ln(), c.ln()];
-            let cost = ss(&residual(&th));
+            let cost = sum_of_squares(&residual(&th));
             if cost < best.0 {
                 best = (cost, th);
             }
         }
     }
-    let (theta, res, jac, iterations) = levenberg_marquardt(&residual, best.1);
-    // The sandwich covariance with the neighbouring bins' correlation.
+    best.1
+}
+
+/// The covariance of (ln k, ln c): the sandwich s² A⁻¹ B A⁻¹ with the neighbouring bins'
+/// correlation in B and s² the residuals' own mean square.
+fn sandwich_covariance(
+    jac: &[[f64; 2]],
+    res: &[f64],
+    used_bins: &[usize],
+    window: &[f64],
+) -> Result<Matrix2<f64>> {
     let lags = 3;
-    let corr = bin_correlation(&window, lags);
+    let corr = bin_correlation(window, lags);
     let mut a = Matrix2::<f64>::zeros();
-    for row in &jac {
+    for row in jac {
         for p in 0..2 {
             for r in 0..2 {
                 a[(p, r)] += row[p] * row[r];
@@ -852,35 +987,23 @@ pub fn fit(
         }
     }
     let nres = res.len() as f64;
-    let s2 = ss(&res) / (nres - 2.0);
+    let s2 = sum_of_squares(res) / (nres - 2.0);
     let ainv = a.try_inverse().ok_or_else(|| {
         Error::Numerical("the transmissibility fit's Jacobian is singular".into())
     })?;
-    let cov = ainv * b * ainv * s2;
-    let sd = [cov[(0, 0)].max(0.0).sqrt(), cov[(1, 1)].max(0.0).sqrt()];
-    let interval = |v: f64, s: f64| Estimate {
-        value: v.exp(),
-        low: (v - Z95 * s).exp(),
-        high: (v + Z95 * s).exp(),
-    };
-    let (k, c) = (theta[0].exp(), theta[1].exp());
-    let mut model_h = vec![Complex64::new(0.0, 0.0); spectra.h1.len()];
-    let mut used = vec![false; spectra.h1.len()];
-    for &bin in &in_band {
-        model_h[bin] = smoothed(k, c, bin);
-    }
-    for &bin in &used_bins {
-        used[bin] = true;
-    }
-    let residual_rms = (used_bins
-        .iter()
-        .map(|&b| (spectra.h1[b] - model_h[b]).norm_sqr())
-        .sum::<f64>()
-        / used_bins.len() as f64)
-        .sqrt();
-    let natural_frequency_hz = (k / m).sqrt() / (2.0 * PI);
-    let damping_ratio = c / (2.0 * (k * m).sqrt());
-    let ratio = (ss(&res) / nres).sqrt();
+    Ok(ainv * b * ainv * s2)
+}
+
+/// Why the pair is an equivalent linear cushion only, or what limits the estimate: a misfit
+/// beyond the noise, a natural frequency outside the band, a resolution coarse against the
+/// resonance.
+fn fit_findings(
+    ratio: f64,
+    natural_frequency_hz: f64,
+    damping_ratio: f64,
+    (lo, hi): (f64, f64),
+    df: f64,
+) -> Vec<String> {
     let s = crate::units::significant;
     let mut findings = Vec::new();
     if ratio > RESIDUAL_OVER_NOISE_LIMIT {
@@ -905,23 +1028,7 @@ pub fn fit(
             s(bandwidth, 3)
         ));
     }
-    Ok(TransmissibilityFit {
-        stiffness_n_per_m: interval(theta[0], sd[0]),
-        damping_n_s_per_m: interval(theta[1], sd[1]),
-        natural_frequency_hz,
-        damping_ratio,
-        test_mass_kg: m,
-        band_hz: (lo, hi),
-        bins_in_band: in_band.len(),
-        bins_used: used_bins.len(),
-        residual_rms,
-        residual_over_noise: ratio,
-        spectra,
-        model_h,
-        used,
-        findings,
-        iterations,
-    })
+    findings
 }
 
 /// Levenberg–Marquardt over θ = (ln k, ln c), the Jacobian by central differences. Returns θ,
