@@ -7,6 +7,9 @@ use super::{CliError, FormatArgs};
 use clap::{Args, Subcommand};
 use cushionopt::error::{Input, InputError, Location};
 use cushionopt::identify::drop::{self, DropMetrics, DropSummary};
+use cushionopt::identify::transmissibility::{
+    self, Carrier, FitOptions, ShakerRecord, TransmissibilityFit,
+};
 use cushionopt::identify::{self, load_deflection, CatalogRow, Estimate, Identified, Method};
 use cushionopt::units::{parse_quantity_with_unit, QuantityKind};
 use cushionopt::STANDARD_GRAVITY_M_S2 as G;
@@ -222,6 +225,29 @@ fn stem(path: &str) -> String {
         .map_or("identified".into(), |s| s.to_string_lossy().to_string())
 }
 
+/// The identified cushion's catalogue row: `--id`, `--name`, `--category` and `--date` as
+/// given (id and name `default_id` when not), the pair (k, c) and its provenance.
+fn catalog_row(
+    row: &RowArgs,
+    default_id: String,
+    (k, c): (f64, f64),
+    method: Method,
+    source: String,
+    test_mass_kg: f64,
+) -> Result<CatalogRow, CliError> {
+    Ok(CatalogRow {
+        id: row.id.clone().unwrap_or_else(|| default_id.clone()),
+        name: row.name.clone().or(row.id.clone()).unwrap_or(default_id),
+        category: row.category.clone(),
+        stiffness_n_per_m: k,
+        damping_n_s_per_m: c,
+        method,
+        source,
+        test_mass_kg,
+        date: row_date(row)?,
+    })
+}
+
 /// Appends the row to `--append-to` (whole file or nothing), when given.
 fn append(row_args: &RowArgs, row: &CatalogRow) -> Result<(), CliError> {
     let Some(path) = &row_args.append_to else {
@@ -346,22 +372,14 @@ fn run_drop(a: &DropTestArgs) -> Result<String, CliError> {
             height.echo()
         );
     }
-    let row = CatalogRow {
-        id: a.row.id.clone().unwrap_or_else(|| stem(path)),
-        name: a
-            .row
-            .name
-            .clone()
-            .or(a.row.id.clone())
-            .unwrap_or_else(|| stem(path)),
-        category: a.row.category.clone(),
-        stiffness_n_per_m: k.value,
-        damping_n_s_per_m: c.value,
-        method: Method::DropTest,
-        source: path.clone(),
-        test_mass_kg: mass.si,
-        date: row_date(&a.row)?,
-    };
+    let row = catalog_row(
+        &a.row,
+        stem(path),
+        (k.value, c.value),
+        Method::DropTest,
+        path.clone(),
+        mass.si,
+    )?;
     let out = match a.format.format {
         Format::Json => {
             let mut inputs = Map::new();
@@ -508,22 +526,14 @@ fn run_summary(a: &DropTestArgs) -> Result<String, CliError> {
         .source
         .clone()
         .unwrap_or_else(|| "published summary".into());
-    let row = CatalogRow {
-        id: a.row.id.clone().unwrap_or_else(|| "identified".into()),
-        name: a
-            .row
-            .name
-            .clone()
-            .or(a.row.id.clone())
-            .unwrap_or_else(|| "identified".into()),
-        category: a.row.category.clone(),
-        stiffness_n_per_m: k.value,
-        damping_n_s_per_m: c.value,
-        method: Method::DropTestSummary,
-        source: source.clone(),
-        test_mass_kg: mass.si,
-        date: row_date(&a.row)?,
-    };
+    let row = catalog_row(
+        &a.row,
+        "identified".into(),
+        (k.value, c.value),
+        Method::DropTestSummary,
+        source.clone(),
+        mass.si,
+    )?;
     let out = match a.format.format {
         Format::Json => {
             let mut inputs = Map::new();
@@ -614,22 +624,14 @@ fn run_load_deflection(a: &LoadDeflectionArgs) -> Result<String, CliError> {
         .hint("check the record's force column and its sign")
         .into());
     }
-    let row = CatalogRow {
-        id: a.row.id.clone().unwrap_or_else(|| stem(&a.file)),
-        name: a
-            .row
-            .name
-            .clone()
-            .or(a.row.id.clone())
-            .unwrap_or_else(|| stem(&a.file)),
-        category: a.row.category.clone(),
-        stiffness_n_per_m: k.value,
-        damping_n_s_per_m: c.value,
-        method: Method::LoadDeflection,
-        source: a.file.clone(),
-        test_mass_kg: fit.load_mass_kg,
-        date: row_date(&a.row)?,
-    };
+    let row = catalog_row(
+        &a.row,
+        stem(&a.file),
+        (k.value, c.value),
+        Method::LoadDeflection,
+        a.file.clone(),
+        fit.load_mass_kg,
+    )?;
     let occupant = model.occupant_mass_kg();
     let out = match a.format.format {
         Format::Json => {
@@ -693,27 +695,52 @@ fn run_load_deflection(a: &LoadDeflectionArgs) -> Result<String, CliError> {
 }
 
 fn run_transmissibility(a: &TransmissibilityArgs) -> Result<String, CliError> {
-    use cushionopt::identify::transmissibility::{self, Carrier, FitOptions};
-    let (carrier, mass_echo, method) = match (&a.mass, a.in_chair) {
-        (Some(_), true) => {
-            return Err(InputError::new("--mass and --in-chair are two different tests")
-                .at(Location::of(Input::TestMass))
-                .hint("give --mass for a rigid mass on the cushion on a rig, or --in-chair for a seat-pad record with the occupant seated")
-                .into())
-        }
-        (None, false) => {
-            return Err(InputError::new("`identify transmissibility` needs --mass or --in-chair")
-                .at(Location::of(Input::TestMass))
-                .hint("give the rigid mass on the cushion (--mass 50kg), or --in-chair for a chair-frame and seat-pad record")
-                .into())
-        }
+    let (carrier, mass_echo, method) = shaker_carrier(a)?;
+    let text = super::files::read_input(&a.file, "shaker record", "FILE")?;
+    let record = identify::read_shaker_record(&text, &a.file)?;
+    let options = FitOptions {
+        segment_len: segment_samples(&a.segment, &record)?,
+        band_hz: fitted_band(a.fmin, a.fmax)?,
+        min_coherence: a.min_coherence,
+    };
+    let fit = transmissibility::fit(&record, &carrier, &options)?;
+    check_shaker_fit(&fit)?;
+    let row = catalog_row(
+        &a.row,
+        stem(&a.file),
+        (fit.stiffness_n_per_m.value, fit.damping_n_s_per_m.value),
+        method,
+        a.file.clone(),
+        fit.test_mass_kg,
+    )?;
+    let out = match a.format.format {
+        Format::Json => identify_document(shaker_inputs(a, &fit), &Identified::new(&row, &fit))?,
+        Format::Csv => shaker_pair_table(&fit).csv(),
+        Format::Table => shaker_table_text(a, &fit, &mass_echo, record.times_s.len()),
+    };
+    append(&a.row, &row)?;
+    Ok(out)
+}
+
+/// What rests on the cushion in a shaker test (a rigid mass on a rig, or the model's occupant in
+/// the chair), in words, and the method it makes.
+fn shaker_carrier(a: &TransmissibilityArgs) -> Result<(Carrier, String, Method), CliError> {
+    match (&a.mass, a.in_chair) {
+        (Some(_), true) => Err(InputError::new("--mass and --in-chair are two different tests")
+            .at(Location::of(Input::TestMass))
+            .hint("give --mass for a rigid mass on the cushion on a rig, or --in-chair for a seat-pad record with the occupant seated")
+            .into()),
+        (None, false) => Err(InputError::new("`identify transmissibility` needs --mass or --in-chair")
+            .at(Location::of(Input::TestMass))
+            .hint("give the rigid mass on the cushion (--mass 50kg), or --in-chair for a chair-frame and seat-pad record")
+            .into()),
         (Some(m), false) => {
             let mass = quantity(m, QuantityKind::Mass, Input::TestMass)?;
-            (
+            Ok((
                 Carrier::mass(mass.si)?,
                 format!("a rigid {} on the cushion", mass.echo()),
                 Method::Transmissibility,
-            )
+            ))
         }
         (None, true) => {
             let model = described_model(&a.model, &a.body_mass)?;
@@ -723,59 +750,63 @@ fn run_transmissibility(a: &TransmissibilityArgs) -> Result<String, CliError> {
                 model.id(),
                 carrier.test_mass_kg
             );
-            (carrier, echo, Method::SeatPad)
-        }
-    };
-    let text = super::files::read_input(&a.file, "shaker record", "FILE")?;
-    let record = identify::read_shaker_record(&text, &a.file)?;
-    let segment_len = match &a.segment {
-        None => None,
-        Some(t) => {
-            let d = quantity(t, QuantityKind::Duration, Input::Segment)?;
-            let n = record.times_s.len();
-            let fs = if n > 1 {
-                (n - 1) as f64 / (record.times_s[n - 1] - record.times_s[0])
-            } else {
-                0.0
-            };
-            let len = (d.si * fs).round();
-            if !(len.is_finite() && len >= 1.0 && len <= n as f64) {
-                return Err(InputError::new(format!(
-                    "a segment of {} is not within the record ({} samples)",
-                    d.echo(),
-                    n
-                ))
-                .at(Location::of(Input::Segment))
-                .hint("give a segment a few times shorter than the record, for example 8s")
-                .into());
-            }
-            Some(len as usize)
-        }
-    };
-    let band = match (a.fmin, a.fmax) {
-        (None, None) => None,
-        (lo, hi) => Some((lo.unwrap_or(f64::NAN), hi.unwrap_or(f64::NAN))),
-    };
-    if let Some((lo, hi)) = band {
-        if lo.is_nan() || hi.is_nan() {
-            return Err(InputError::new("give both ends of the band")
-                .at(Location::of(if lo.is_nan() {
-                    Input::BandMin
-                } else {
-                    Input::BandMax
-                }))
-                .hint("give --fmin and --fmax together (for example --fmin 1 --fmax 40), or neither for the default")
-                .into());
+            Ok((carrier, echo, Method::SeatPad))
         }
     }
-    let options = FitOptions {
-        segment_len,
-        band_hz: band,
-        min_coherence: a.min_coherence,
+}
+
+/// The Welch segment `--segment` asks for, in samples of the record (None: the default).
+fn segment_samples(
+    segment: &Option<String>,
+    record: &ShakerRecord,
+) -> Result<Option<usize>, CliError> {
+    let Some(t) = segment else {
+        return Ok(None);
     };
-    let fit = transmissibility::fit(&record, &carrier, &options)?;
-    let k = fit.stiffness_n_per_m;
-    let c = fit.damping_n_s_per_m;
+    let d = quantity(t, QuantityKind::Duration, Input::Segment)?;
+    let n = record.times_s.len();
+    let fs = if n > 1 {
+        (n - 1) as f64 / (record.times_s[n - 1] - record.times_s[0])
+    } else {
+        0.0
+    };
+    let len = (d.si * fs).round();
+    if !(len.is_finite() && len >= 1.0 && len <= n as f64) {
+        return Err(InputError::new(format!(
+            "a segment of {} is not within the record ({} samples)",
+            d.echo(),
+            n
+        ))
+        .at(Location::of(Input::Segment))
+        .hint("give a segment a few times shorter than the record, for example 8s")
+        .into());
+    }
+    Ok(Some(len as usize))
+}
+
+/// The band `--fmin` and `--fmax` ask for, Hz: both or neither (None: the default).
+fn fitted_band(fmin: Option<f64>, fmax: Option<f64>) -> Result<Option<(f64, f64)>, CliError> {
+    let (lo, hi) = match (fmin, fmax) {
+        (None, None) => return Ok(None),
+        (lo, hi) => (lo.unwrap_or(f64::NAN), hi.unwrap_or(f64::NAN)),
+    };
+    if lo.is_nan() || hi.is_nan() {
+        return Err(InputError::new("give both ends of the band")
+            .at(Location::of(if lo.is_nan() {
+                Input::BandMin
+            } else {
+                Input::BandMax
+            }))
+            .hint("give --fmin and --fmax together (for example --fmin 1 --fmax 40), or neither for the default")
+            .into());
+    }
+    Ok(Some((lo, hi)))
+}
+
+/// Refuses a shaker fit with a value that is not finite; warns of its findings and when one
+/// linear cushion does not explain the record.
+fn check_shaker_fit(fit: &TransmissibilityFit) -> Result<(), CliError> {
+    let (k, c) = (fit.stiffness_n_per_m, fit.damping_n_s_per_m);
     let sp = &fit.spectra;
     let mut numbers = vec![
         k.value,
@@ -800,23 +831,29 @@ fn run_transmissibility(a: &TransmissibilityArgs) -> Result<String, CliError> {
             "warning: one linear cushion does not explain this record: (k, c) is an equivalent linear cushion at this load and this vibration level, not a property of the cushion"
         );
     }
-    let row = CatalogRow {
-        id: a.row.id.clone().unwrap_or_else(|| stem(&a.file)),
-        name: a
-            .row
-            .name
-            .clone()
-            .or(a.row.id.clone())
-            .unwrap_or_else(|| stem(&a.file)),
-        category: a.row.category.clone(),
-        stiffness_n_per_m: k.value,
-        damping_n_s_per_m: c.value,
-        method,
-        source: a.file.clone(),
-        test_mass_kg: fit.test_mass_kg,
-        date: row_date(&a.row)?,
-    };
-    let df = sp.sample_rate_hz / sp.segment_len as f64;
+    Ok(())
+}
+
+/// The shaker document's inputs: the record, the test's flags as given and the test mass.
+fn shaker_inputs(a: &TransmissibilityArgs, fit: &TransmissibilityFit) -> Map<String, Value> {
+    let mut inputs = Map::new();
+    inputs.insert("file".into(), json!(a.file));
+    inputs.insert("in_chair".into(), json!(a.in_chair));
+    if a.in_chair {
+        inputs.insert("model".into(), json!(a.model));
+        inputs.insert("body_mass".into(), json!(a.body_mass));
+    }
+    inputs.insert("test_mass_kg".into(), json!(fit.test_mass_kg));
+    inputs.insert("fmin_hz".into(), json!(a.fmin));
+    inputs.insert("fmax_hz".into(), json!(a.fmax));
+    inputs.insert("segment".into(), json!(a.segment));
+    inputs.insert("min_coherence".into(), json!(a.min_coherence));
+    inputs.insert("append_to".into(), json!(a.row.append_to));
+    inputs
+}
+
+/// The shaker fit's pair as a table, with the misfit over the noise and the bins fitted.
+fn shaker_pair_table(fit: &TransmissibilityFit) -> Table {
     let extra = [
         (
             "residual_over_noise",
@@ -825,62 +862,52 @@ fn run_transmissibility(a: &TransmissibilityArgs) -> Result<String, CliError> {
         ),
         ("bins_used", "bins|", fit.bins_used as f64),
     ];
-    let out = match a.format.format {
-        Format::Json => {
-            let mut inputs = Map::new();
-            inputs.insert("file".into(), json!(a.file));
-            inputs.insert("in_chair".into(), json!(a.in_chair));
-            if a.in_chair {
-                inputs.insert("model".into(), json!(a.model));
-                inputs.insert("body_mass".into(), json!(a.body_mass));
-            }
-            inputs.insert("test_mass_kg".into(), json!(fit.test_mass_kg));
-            inputs.insert("fmin_hz".into(), json!(a.fmin));
-            inputs.insert("fmax_hz".into(), json!(a.fmax));
-            inputs.insert("segment".into(), json!(a.segment));
-            inputs.insert("min_coherence".into(), json!(a.min_coherence));
-            inputs.insert("append_to".into(), json!(a.row.append_to));
-            identify_document(inputs, &Identified::new(&row, &fit))?
-        }
-        Format::Csv => {
-            pair_table(&k, &c, fit.natural_frequency_hz, fit.damping_ratio, &extra).csv()
-        }
-        Format::Table => {
-            let s = cushionopt::units::significant;
-            let mut out = format!(
-                "# transmissibility {}: {}; {} samples at {} Hz\n",
-                super::output::escape_controls(&a.file),
-                mass_echo,
-                record.times_s.len(),
-                s(sp.sample_rate_hz, 6)
-            );
-            out.push_str(
-                &pair_table(&k, &c, fit.natural_frequency_hz, fit.damping_ratio, &extra)
-                    .render(a.format.wide),
-            );
-            out.push_str(&format!(
-                "# Welch H1: {} Hann segments of {} s overlapping by half, {} Hz a bin; fitted {} of the {} bins in {}–{} Hz with coherence ≥ {}\n",
-                sp.segments,
-                s(sp.segment_len as f64 / sp.sample_rate_hz, 4),
-                s(df, 3),
-                fit.bins_used,
-                fit.bins_in_band,
-                s(fit.band_hz.0, 3),
-                s(fit.band_hz.1, 3),
-                a.min_coherence
-            ));
-            out.push_str(&format!(
-                "# residual |H1 − T| {} r.m.s.; {} times the scatter the coherence predicts; f_n and ζ at {} kg; intervals are 95 % (weighted least squares, neighbouring bins' correlation included)\n",
-                s(fit.residual_rms, 3),
-                s(fit.residual_over_noise, 3),
-                s(fit.test_mass_kg, 4)
-            ));
-            if fit.amplitude_dependent() {
-                out.push_str("# amplitude-dependent: an equivalent linear cushion at this load and vibration level, not a property of the cushion\n");
-            }
-            out
-        }
-    };
-    append(&a.row, &row)?;
-    Ok(out)
+    pair_table(
+        &fit.stiffness_n_per_m,
+        &fit.damping_n_s_per_m,
+        fit.natural_frequency_hz,
+        fit.damping_ratio,
+        &extra,
+    )
+}
+
+/// `identify transmissibility`'s table: the test, the pair, the estimate (segments, resolution,
+/// bins fitted) and the misfit.
+fn shaker_table_text(
+    a: &TransmissibilityArgs,
+    fit: &TransmissibilityFit,
+    mass_echo: &str,
+    samples: usize,
+) -> String {
+    let s = cushionopt::units::significant;
+    let sp = &fit.spectra;
+    let mut out = format!(
+        "# transmissibility {}: {}; {} samples at {} Hz\n",
+        super::output::escape_controls(&a.file),
+        mass_echo,
+        samples,
+        s(sp.sample_rate_hz, 6)
+    );
+    out.push_str(&shaker_pair_table(fit).render(a.format.wide));
+    out.push_str(&format!(
+        "# Welch H1: {} Hann segments of {} s overlapping by half, {} Hz a bin; fitted {} of the {} bins in {}–{} Hz with coherence ≥ {}\n",
+        sp.segments,
+        s(sp.segment_len as f64 / sp.sample_rate_hz, 4),
+        s(fit.resolution_hz(), 3),
+        fit.bins_used,
+        fit.bins_in_band,
+        s(fit.band_hz.0, 3),
+        s(fit.band_hz.1, 3),
+        a.min_coherence
+    ));
+    out.push_str(&format!(
+        "# residual |H1 − T| {} r.m.s.; {} times the scatter the coherence predicts; f_n and ζ at {} kg; intervals are 95 % (weighted least squares, neighbouring bins' correlation included)\n",
+        s(fit.residual_rms, 3),
+        s(fit.residual_over_noise, 3),
+        s(fit.test_mass_kg, 4)
+    ));
+    if fit.amplitude_dependent() {
+        out.push_str("# amplitude-dependent: an equivalent linear cushion at this load and vibration level, not a property of the cushion\n");
+    }
+    out
 }
