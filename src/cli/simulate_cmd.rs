@@ -6,6 +6,7 @@ use super::{CliError, FormatArgs, ModelArgs, QuantityArg};
 use clap::{Args, ValueEnum};
 use cushionopt::error::Input;
 use cushionopt::error::{InputError, Location};
+use cushionopt::exposure::Exposure;
 use cushionopt::load::profile::{parse_segment, Segment};
 use cushionopt::model::Model;
 use cushionopt::response::time::InitialState;
@@ -451,7 +452,7 @@ pub fn run(a: &SimulateArgs) -> Result<Output, CliError> {
         .map(|s| s.trim())
         .filter(|s| *s != "ground" && *s != "contacts")
         .collect();
-    let (scenario, mut r) = run_simulation_with(
+    let (scenario, r) = run_simulation_with(
         &a.model,
         &a.profile,
         &a.speed,
@@ -461,20 +462,45 @@ pub fn run(a: &SimulateArgs) -> Result<Output, CliError> {
         a.contact.contact(),
     )?;
     if let Some(c) = &r.contacts {
-        output::check_all_finite(&c.cushion.series_m, "the cushion's compression")?;
-        for t in &c.tyres {
-            output::check_all_finite(&t.force_n, "the tyre contact force")?;
-        }
-        for w in contact_warnings(c) {
-            eprintln!("warning: {w}");
-        }
+        check_contacts(c)?;
     }
-    let unit = quantity.unit().replace('/', "_");
+    let exposures = judged_exposures(&r, quantity, a.format.format)?;
+    match a.format.format {
+        Format::Json => json_output(a, &scenario, r, quantity, &exposures, with_contacts),
+        Format::Csv => csv_output(r, quantity, with_ground, with_contacts),
+        Format::Table => Ok(Output::Text(table_text(
+            &r,
+            &exposures,
+            quantity,
+            a.format.wide,
+        ))),
+    }
+}
+
+/// Refuses contacts with a value that is not finite, and warns where the linear model fails.
+fn check_contacts(c: &Contacts) -> Result<(), CliError> {
+    output::check_all_finite(&c.cushion.series_m, "the cushion's compression")?;
+    for t in &c.tyres {
+        output::check_all_finite(&t.force_n, "the tyre contact force")?;
+    }
+    for w in contact_warnings(c) {
+        eprintln!("warning: {w}");
+    }
+    Ok(())
+}
+
+/// Each output's ISO 2631-1 judgement when it is an acceleration, its warnings said; every value
+/// checked finite before it is judged or printed.
+fn judged_exposures(
+    r: &TimeResponse,
+    quantity: Quantity,
+    format: Format,
+) -> Result<Vec<Option<Exposure>>, CliError> {
     // Accelerations are judged as ISO 2631-1 judges a seat record (`acceleration_exposure`). CSV
     // prints no metric, only the evaluation's warnings and refusals: a record that has none is
     // not filtered for nothing.
-    let csv = matches!(a.format.format, Format::Csv);
-    let exposures: Vec<Option<cushionopt::exposure::Exposure>> = r
+    let csv = matches!(format, Format::Csv);
+    let exposures: Vec<Option<Exposure>> = r
         .responses
         .iter()
         .map(|s| {
@@ -497,152 +523,181 @@ pub fn run(a: &SimulateArgs) -> Result<Output, CliError> {
             eprintln!("warning: {w}");
         }
     }
-    match a.format.format {
-        Format::Json => {
-            // Every series is finite (checked above); the ground traces too.
-            for g in &r.ground {
-                output::check_all_finite(&g.height_m, "the ground profile")?;
-            }
-            let mut inputs = super::envelope::scenario_inputs(&a.model, &scenario);
-            inputs.insert("profile".into(), serde_json::json!(a.profile.profile));
-            inputs.insert("seed".into(), a.profile.seed.into());
-            inputs.insert("speed".into(), a.speed.clone().into());
-            inputs.insert(
-                "sample_rate_hz".into(),
-                serde_json::json!(a.profile.sample_rate),
-            );
-            inputs.insert("initial".into(), serde_json::json!(a.profile.initial));
-            inputs.insert("output".into(), a.output.clone().into());
-            inputs.insert("quantity".into(), quantity.name().into());
-            inputs.insert("contact".into(), a.contact.contact().name().into());
-            let value_unit = quantity.unit();
-            let units = super::envelope::units(&[
-                ("speed_m_s", "m/s"),
-                ("sample_rate_hz", "Hz"),
-                ("time_s", "s"),
-                ("ground", "m"),
-                ("values", value_unit),
-                ("peak", value_unit),
-                ("peak_time_s", "s"),
-                ("rms", value_unit),
-                ("exposure.a_w_m_s2", "m/s2"),
-                ("exposure.vdv_m_s175", "m/s1.75"),
-                ("exposure.mtvv_m_s2", "m/s2"),
-                ("exposure.peak_m_s2", "m/s2"),
-                ("contacts.cushion.static_sag_m", "m"),
-                ("contacts.cushion.peak_compression_m", "m"),
-                ("contacts.cushion.peak_time_s", "s"),
-                ("contacts.cushion.thickness_m", "m"),
-                ("contacts.cushion.margin_m", "m"),
-                ("contacts.cushion.compression_m", "m"),
-                ("contacts.tyres.static_force_n", "N"),
-                ("contacts.tyres.min_force_n", "N"),
-                ("contacts.tyres.min_time_s", "s"),
-                ("contacts.tyres.contact_force_n", "N"),
-                ("start_s", "s"),
-                ("duration_s", "s"),
-            ]);
-            let exposures = r
-                .responses
-                .iter()
-                .zip(&exposures)
-                .map(|(s, e)| {
-                    e.as_ref().map(|e| {
-                        super::exposure_cmd::channel_json(&s.output, Some("z"), e, None, 1.0)
-                    })
-                })
-                .collect();
-            Ok(Output::Streamed(Box::new(SimulateDocument {
-                response: r,
-                envelope: super::envelope::Envelope::new("simulate", inputs, &units),
-                quantity,
-                exposures,
-                contact_series: with_contacts,
-            })))
-        }
-        Format::Csv => {
-            // The series move into the table (no copy); it checks them all before a byte is
-            // written, so a bad value cannot leave half a file.
-            let mut header = vec!["time_s".to_string()];
-            let mut columns = vec![std::mem::take(&mut r.time_s)];
-            for g in r.ground.iter_mut().filter(|_| with_ground) {
-                header.push(format!("ground_{}_m", g.link));
-                // A trace shared by several links is copied for all but the last.
-                columns.push(std::sync::Arc::unwrap_or_clone(std::mem::take(
-                    &mut g.height_m,
-                )));
-            }
-            for s in &mut r.responses {
-                header.push(format!("{}_{}_{unit}", s.output, quantity.name()));
-                columns.push(std::mem::take(&mut s.values));
-            }
-            if let Some(c) = r.contacts.as_mut().filter(|_| with_contacts) {
-                header.push("cushion_compression_m".into());
-                columns.push(std::mem::take(&mut c.cushion.series_m));
-                for t in &mut c.tyres {
-                    header.push(format!("{}_contact_force_n", t.link));
-                    columns.push(std::mem::take(&mut t.force_n));
-                }
-            }
-            let table = NumericCsv::new(header, columns)?.sampled(r.sample_rate_hz);
-            Ok(Output::Csv(table))
-        }
-        Format::Table => {
-            // The header lines fit the table's 100 columns: the run, then the profile's
-            // segments wrapped.
-            let mut text = wrap_comment(
-                &format!(
-                    "model {}, cushion {}: {} at {} m/s, {} samples at {} Hz ({} s), over {} m: {}",
-                    r.model,
-                    r.cushion,
-                    quantity.name(),
-                    human(r.speed_m_s),
-                    r.time_s.len(),
-                    human(r.sample_rate_hz),
-                    human(*r.time_s.last().unwrap_or(&0.0)),
-                    human(r.profile_length_m),
-                    r.profile.join(" ")
-                ),
-                output::TABLE_WIDTH_CHARS,
-            );
-            if let Some(c) = &r.contacts {
-                text.push_str(&contact_lines(c));
-            }
-            for g in &r.ground {
-                if g.radius_m > 0.0 {
-                    text.push_str(&format!(
-                        "# {} rolls on a wheel of radius {} mm at {} m along the chair\n",
-                        g.link,
-                        human(g.radius_m * 1e3),
-                        human(g.position_m)
-                    ));
-                }
-            }
-            text.push_str(&summary_table(&r, &exposures, quantity).render(a.format.wide));
-            let judged: Vec<(&str, &cushionopt::exposure::Exposure)> = r
-                .responses
-                .iter()
-                .zip(&exposures)
-                .filter_map(|(s, e)| Some((s.output.as_str(), e.as_ref()?)))
-                .collect();
-            if !judged.is_empty() {
-                text.push_str(
-                    "# a_w, VDV, MTVV: ISO 2631-1 Wk-weighted, running r.m.s. linear with tau = 1 s\n",
-                );
-                for (output, e) in judged {
-                    text.push_str(&wrap_comment(
-                        &format!(
-                            "{output}: {} (Annex C comfort words, a_w {} m/s²)",
-                            e.comfort,
-                            human(e.metrics.a_w_m_s2)
-                        ),
-                        output::TABLE_WIDTH_CHARS,
-                    ));
-                }
-            }
-            Ok(Output::Text(text))
+    Ok(exposures)
+}
+
+/// `simulate --format json`: the response streamed with its envelope, the ground traces checked
+/// finite first.
+fn json_output(
+    a: &SimulateArgs,
+    scenario: &Scenario,
+    r: TimeResponse,
+    quantity: Quantity,
+    exposures: &[Option<Exposure>],
+    contact_series: bool,
+) -> Result<Output, CliError> {
+    // Every series is finite (checked above); the ground traces too.
+    for g in &r.ground {
+        output::check_all_finite(&g.height_m, "the ground profile")?;
+    }
+    let mut inputs = super::envelope::scenario_inputs(&a.model, scenario);
+    inputs.insert("profile".into(), serde_json::json!(a.profile.profile));
+    inputs.insert("seed".into(), a.profile.seed.into());
+    inputs.insert("speed".into(), a.speed.clone().into());
+    inputs.insert(
+        "sample_rate_hz".into(),
+        serde_json::json!(a.profile.sample_rate),
+    );
+    inputs.insert("initial".into(), serde_json::json!(a.profile.initial));
+    inputs.insert("output".into(), a.output.clone().into());
+    inputs.insert("quantity".into(), quantity.name().into());
+    inputs.insert("contact".into(), a.contact.contact().name().into());
+    let exposures = r
+        .responses
+        .iter()
+        .zip(exposures)
+        .map(|(s, e)| {
+            e.as_ref()
+                .map(|e| super::exposure_cmd::channel_json(&s.output, Some("z"), e, None, 1.0))
+        })
+        .collect();
+    Ok(Output::Streamed(Box::new(SimulateDocument {
+        response: r,
+        envelope: super::envelope::Envelope::new("simulate", inputs, &simulate_units(quantity)),
+        quantity,
+        exposures,
+        contact_series,
+    })))
+}
+
+/// The unit of each numeric field of `simulate`'s document, the series' in `quantity`'s.
+fn simulate_units(quantity: Quantity) -> Vec<(String, String)> {
+    let value_unit = quantity.unit();
+    super::envelope::units(&[
+        ("speed_m_s", "m/s"),
+        ("sample_rate_hz", "Hz"),
+        ("time_s", "s"),
+        ("ground", "m"),
+        ("values", value_unit),
+        ("peak", value_unit),
+        ("peak_time_s", "s"),
+        ("rms", value_unit),
+        ("exposure.a_w_m_s2", "m/s2"),
+        ("exposure.vdv_m_s175", "m/s1.75"),
+        ("exposure.mtvv_m_s2", "m/s2"),
+        ("exposure.peak_m_s2", "m/s2"),
+        ("contacts.cushion.static_sag_m", "m"),
+        ("contacts.cushion.peak_compression_m", "m"),
+        ("contacts.cushion.peak_time_s", "s"),
+        ("contacts.cushion.thickness_m", "m"),
+        ("contacts.cushion.margin_m", "m"),
+        ("contacts.cushion.compression_m", "m"),
+        ("contacts.tyres.static_force_n", "N"),
+        ("contacts.tyres.min_force_n", "N"),
+        ("contacts.tyres.min_time_s", "s"),
+        ("contacts.tyres.contact_force_n", "N"),
+        ("start_s", "s"),
+        ("duration_s", "s"),
+    ])
+}
+
+/// `simulate --format csv`: time, the ground traces (`ground`), the outputs and the contacts'
+/// series (`contacts`) as columns.
+fn csv_output(
+    mut r: TimeResponse,
+    quantity: Quantity,
+    with_ground: bool,
+    with_contacts: bool,
+) -> Result<Output, CliError> {
+    let unit = quantity.unit().replace('/', "_");
+    // The series move into the table (no copy); it checks them all before a byte is
+    // written, so a bad value cannot leave half a file.
+    let mut header = vec!["time_s".to_string()];
+    let mut columns = vec![std::mem::take(&mut r.time_s)];
+    for g in r.ground.iter_mut().filter(|_| with_ground) {
+        header.push(format!("ground_{}_m", g.link));
+        // A trace shared by several links is copied for all but the last.
+        columns.push(std::sync::Arc::unwrap_or_clone(std::mem::take(
+            &mut g.height_m,
+        )));
+    }
+    for s in &mut r.responses {
+        header.push(format!("{}_{}_{unit}", s.output, quantity.name()));
+        columns.push(std::mem::take(&mut s.values));
+    }
+    if let Some(c) = r.contacts.as_mut().filter(|_| with_contacts) {
+        header.push("cushion_compression_m".into());
+        columns.push(std::mem::take(&mut c.cushion.series_m));
+        for t in &mut c.tyres {
+            header.push(format!("{}_contact_force_n", t.link));
+            columns.push(std::mem::take(&mut t.force_n));
         }
     }
+    let table = NumericCsv::new(header, columns)?.sampled(r.sample_rate_hz);
+    Ok(Output::Csv(table))
+}
+
+/// `simulate --format table`: the run and its profile, the contacts, the wheels, the summary
+/// table and the ISO 2631-1 words of each judged output.
+fn table_text(
+    r: &TimeResponse,
+    exposures: &[Option<Exposure>],
+    quantity: Quantity,
+    wide: bool,
+) -> String {
+    // The header lines fit the table's 100 columns: the run, then the profile's
+    // segments wrapped.
+    let mut text = wrap_comment(
+        &format!(
+            "model {}, cushion {}: {} at {} m/s, {} samples at {} Hz ({} s), over {} m: {}",
+            r.model,
+            r.cushion,
+            quantity.name(),
+            human(r.speed_m_s),
+            r.time_s.len(),
+            human(r.sample_rate_hz),
+            human(*r.time_s.last().unwrap_or(&0.0)),
+            human(r.profile_length_m),
+            r.profile.join(" ")
+        ),
+        output::TABLE_WIDTH_CHARS,
+    );
+    if let Some(c) = &r.contacts {
+        text.push_str(&contact_lines(c));
+    }
+    for g in &r.ground {
+        if g.radius_m > 0.0 {
+            text.push_str(&format!(
+                "# {} rolls on a wheel of radius {} mm at {} m along the chair\n",
+                g.link,
+                human(g.radius_m * 1e3),
+                human(g.position_m)
+            ));
+        }
+    }
+    text.push_str(&summary_table(r, exposures, quantity).render(wide));
+    let judged: Vec<(&str, &Exposure)> = r
+        .responses
+        .iter()
+        .zip(exposures)
+        .filter_map(|(s, e)| Some((s.output.as_str(), e.as_ref()?)))
+        .collect();
+    if !judged.is_empty() {
+        text.push_str(
+            "# a_w, VDV, MTVV: ISO 2631-1 Wk-weighted, running r.m.s. linear with tau = 1 s\n",
+        );
+        for (output, e) in judged {
+            text.push_str(&wrap_comment(
+                &format!(
+                    "{output}: {} (Annex C comfort words, a_w {} m/s²)",
+                    e.comfort,
+                    human(e.metrics.a_w_m_s2)
+                ),
+                output::TABLE_WIDTH_CHARS,
+            ));
+        }
+    }
+    text
 }
 
 /// `simulate`'s table: per output its peak, the time of the peak and the r.m.s. in the human
@@ -650,7 +705,7 @@ pub fn run(a: &SimulateArgs) -> Result<Output, CliError> {
 /// weighted r.m.s., VDV, MTVV and crest factor. Headings are words over their units.
 fn summary_table(
     r: &TimeResponse,
-    exposures: &[Option<cushionopt::exposure::Exposure>],
+    exposures: &[Option<Exposure>],
     quantity: Quantity,
 ) -> output::Table {
     use output::{Cell, Column, Table};
