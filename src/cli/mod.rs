@@ -347,7 +347,7 @@ pub fn with_warnings(format: Format, text: String, warnings: &[String]) -> Strin
         Format::Table => {
             let mut out = String::new();
             for w in warnings {
-                out.push_str(&simulate_cmd::wrap_comment(
+                out.push_str(&cushionopt::present::text::wrap_comment(
                     &format!("warning: {w}"),
                     output::TABLE_WIDTH_CHARS,
                 ));

@@ -9,10 +9,11 @@ use cushionopt::error::{InputError, Location};
 use cushionopt::exposure::Exposure;
 use cushionopt::load::profile::{parse_segment, Segment};
 use cushionopt::model::Model;
+use cushionopt::present::text::{contact_lines, wrap_comment};
 use cushionopt::response::time::InitialState;
 use cushionopt::response::Quantity;
 use cushionopt::study::simulate::{
-    acceleration_exposure, contact_flights, contact_warnings, simulate, Contact, Contacts,
+    acceleration_exposure, contact_warnings, simulate, Contact, Contacts, ContactsReport,
     SimulateOptions, TimeResponse,
 };
 use cushionopt::study::Scenario;
@@ -247,147 +248,10 @@ struct SimulateJson<'a> {
     time_s: &'a [f64],
     ground: std::collections::BTreeMap<&'a str, &'a [f64]>,
     responses: Vec<ResponseJson<'a>>,
+    /// Where the linear model stops being true: the cushion against its thickness, each tyre's
+    /// contact force (series only with `--output …,contacts`).
     #[serde(skip_serializing_if = "Option::is_none")]
-    contacts: Option<ContactsJson<'a>>,
-}
-
-/// Where the linear model stops being true: the cushion against its thickness, each tyre's
-/// contact force (series only with `--output …,contacts`).
-#[derive(Serialize)]
-struct ContactsJson<'a> {
-    /// `linear` or `unilateral`.
-    model: &'static str,
-    cushion: CompressionJson<'a>,
-    tyres: Vec<TyreJson<'a>>,
-}
-
-#[derive(Serialize)]
-struct CompressionJson<'a> {
-    static_sag_m: f64,
-    peak_compression_m: f64,
-    peak_time_s: f64,
-    thickness_m: Option<f64>,
-    margin_m: Option<f64>,
-    bottoms_out: bool,
-    bottomed: Vec<SpellJson>,
-    /// With unilateral contacts, the spells the seat was off the cushion.
-    #[serde(skip_serializing_if = "Option::is_none")]
-    released: Option<Vec<SpellJson>>,
-    #[serde(skip_serializing_if = "Option::is_none")]
-    compression_m: Option<&'a [f64]>,
-}
-
-#[derive(Serialize)]
-struct TyreJson<'a> {
-    link: &'a str,
-    static_force_n: f64,
-    min_force_n: f64,
-    min_time_s: f64,
-    leaves_ground: bool,
-    lift_offs: Vec<SpellJson>,
-    #[serde(skip_serializing_if = "Option::is_none")]
-    contact_force_n: Option<&'a [f64]>,
-}
-
-#[derive(Serialize)]
-struct SpellJson {
-    start_s: f64,
-    duration_s: f64,
-}
-
-fn spells_json(s: &[(f64, f64)]) -> Vec<SpellJson> {
-    s.iter()
-        .map(|&(start_s, duration_s)| SpellJson {
-            start_s,
-            duration_s,
-        })
-        .collect()
-}
-
-fn contacts_json(c: &Contacts, series: bool) -> ContactsJson<'_> {
-    let cu = &c.cushion;
-    let unilateral = c.model == Contact::Unilateral;
-    ContactsJson {
-        model: c.model.name(),
-        cushion: CompressionJson {
-            static_sag_m: cu.static_sag_m,
-            peak_compression_m: cu.peak_m,
-            peak_time_s: cu.peak_time_s,
-            thickness_m: cu.thickness_m,
-            margin_m: cu.thickness_m.map(|t| t - cu.peak_m),
-            bottoms_out: !cu.bottomed.is_empty(),
-            bottomed: spells_json(&cu.bottomed),
-            released: unilateral.then(|| spells_json(&cu.released)),
-            compression_m: series.then_some(cu.series_m.as_slice()),
-        },
-        tyres: c
-            .tyres
-            .iter()
-            .map(|t| TyreJson {
-                link: &t.link,
-                static_force_n: t.static_force_n,
-                min_force_n: t.min_force_n,
-                min_time_s: t.min_time_s,
-                leaves_ground: !t.lift_offs.is_empty(),
-                lift_offs: spells_json(&t.lift_offs),
-                contact_force_n: series.then_some(t.force_n.as_slice()),
-            })
-            .collect(),
-    }
-}
-
-/// The table's line of the contacts: the cushion's peak compression beside its thickness, each
-/// tyre's least force.
-fn contact_lines(c: &Contacts) -> String {
-    let cu = &c.cushion;
-    let mm = |x: f64| human(x * 1e3);
-    let mut s = format!(
-        "# cushion compression: peak {} mm at {} s (static sag {} mm + dynamic {} mm)\n#   {}\n",
-        mm(cu.peak_m),
-        human(cu.peak_time_s),
-        mm(cu.static_sag_m),
-        mm(cu.peak_m - cu.static_sag_m),
-        match cu.thickness_m {
-            Some(t) => format!(
-                "thickness {} mm, margin {} mm{}",
-                mm(t),
-                mm(t - cu.peak_m),
-                if cu.bottomed.is_empty() {
-                    ""
-                } else {
-                    ": BOTTOMS OUT"
-                }
-            ),
-            None => "no thickness_mm in the catalogue to compare it with".into(),
-        }
-    );
-    for t in &c.tyres {
-        s.push_str(&format!(
-            "# {} contact force: static share {} N, least {} N at {} s{}\n",
-            t.link,
-            human(t.static_force_n),
-            human(t.min_force_n),
-            human(t.min_time_s),
-            if t.lift_offs.is_empty() || c.model == Contact::Unilateral {
-                ""
-            } else {
-                "\n#   the wheel would leave the ground (see the warning)"
-            }
-        ));
-    }
-    if c.model == Contact::Unilateral {
-        s.push_str("# contacts unilateral (tyres and cushion push, never pull)");
-        let flights = contact_flights(c);
-        if flights.is_empty() {
-            s.push_str(": none released\n");
-        } else {
-            s.push('\n');
-            for f in flights {
-                s.push_str(&wrap_comment(&f, output::TABLE_WIDTH_CHARS));
-            }
-        }
-    }
-    s
+    contacts: Option<ContactsReport<'a>>,
 }
 
 /// `simulate --format json`: the response and what the document says beside it, serialised
@@ -433,10 +297,7 @@ impl super::stream::Streamed for SimulateDocument {
                     exposure: e.clone(),
                 })
                 .collect(),
-            contacts: r
-                .contacts
-                .as_ref()
-                .map(|c| contacts_json(c, self.contact_series)),
+            contacts: r.contacts.as_ref().map(|c| c.report(self.contact_series)),
         };
         cushionopt::present::stream::write_json_line(out, &doc)
     }
@@ -663,7 +524,7 @@ fn table_text(
         output::TABLE_WIDTH_CHARS,
     );
     if let Some(c) = &r.contacts {
-        text.push_str(&contact_lines(c));
+        text.push_str(&contact_lines(c, output::TABLE_WIDTH_CHARS));
     }
     for g in &r.ground {
         if g.radius_m > 0.0 {
@@ -750,23 +611,4 @@ fn summary_table(
         table.push(row);
     }
     table
-}
-
-/// `text` as `#` comment lines of at most `width` characters, broken between words (a word
-/// longer than a line stands alone on its line); continuation lines are indented.
-pub fn wrap_comment(text: &str, width: usize) -> String {
-    let mut out = String::new();
-    let mut line = String::from("#");
-    for word in text.split_whitespace() {
-        if line.chars().count() + 1 + word.chars().count() > width && line.len() > 4 {
-            out.push_str(&line);
-            out.push('\n');
-            line = String::from("#  ");
-        }
-        line.push(' ');
-        line.push_str(word);
-    }
-    out.push_str(&line);
-    out.push('\n');
-    out
 }

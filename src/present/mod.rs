@@ -1,9 +1,9 @@
-//! Presentation: the formats every front end writes (the JSON envelope, streamed numeric CSV),
-//! figures as SVG and the self-contained HTML report.
+//! Presentation: the formats every front end writes (the JSON envelope, streamed numeric CSV,
+//! the comment lines beside a table), figures as SVG and the self-contained HTML report.
 //!
-//! [`envelope`] and [`stream`] are plain text and JSON, built with the numerical core alone (as
-//! the Python package builds the library); the figures and the report need the `present` feature
-//! (plotters, resvg).
+//! [`envelope`], [`stream`] and [`text`] are plain text and JSON, built with the numerical core
+//! alone (as the Python package builds the library); the figures and the report need the
+//! `present` feature (plotters, resvg).
 
 pub mod envelope;
 #[cfg(feature = "present")]
@@ -15,3 +15,4 @@ pub mod report;
 pub mod stream;
 #[cfg(feature = "present")]
 pub mod sweep_figure;
+pub mod text;

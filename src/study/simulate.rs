@@ -33,6 +33,7 @@ use crate::response::time::{GroundMotion, InitialState, TimeIntegrator};
 use crate::response::unilateral::{self, UnilateralIntegrator, UnilateralRun};
 use crate::response::Quantity;
 use rayon::prelude::*;
+use serde::Serialize;
 use std::sync::Arc;
 
 // The sampling rules belong to the time response and the sample limit to the work model (the
@@ -311,6 +312,119 @@ pub fn contact_flights(c: &Contacts) -> Vec<String> {
         "the cushion carries no force until the seat and occupant land on it again",
     ));
     out
+}
+
+/// The contacts as a document writes them ([`Contacts::report`]): the cushion's compression
+/// against its thickness and each tyre's least force, with what they come to (the margin left,
+/// whether the cushion bottoms out, whether a wheel leaves the ground); the series when asked.
+#[derive(Debug, Clone, PartialEq, Serialize)]
+pub struct ContactsReport<'a> {
+    /// How the contacts were integrated ([`Contact::name`]).
+    pub model: &'static str,
+    /// The cushion's compression.
+    pub cushion: CompressionReport<'a>,
+    /// Each link to the ground, in link order.
+    pub tyres: Vec<TyreReport<'a>>,
+}
+
+/// The cushion's compression as a document writes it ([`Compression`]).
+#[derive(Debug, Clone, PartialEq, Serialize)]
+pub struct CompressionReport<'a> {
+    /// The static sag, m.
+    pub static_sag_m: f64,
+    /// The largest compression over the run, m.
+    pub peak_compression_m: f64,
+    /// When it occurs, s.
+    pub peak_time_s: f64,
+    /// The cushion's thickness, m, when the catalogue gives it.
+    pub thickness_m: Option<f64>,
+    /// The thickness left at the peak compression, m (negative when it bottoms out).
+    pub margin_m: Option<f64>,
+    /// Whether the compression reaches the thickness.
+    pub bottoms_out: bool,
+    /// The spells at or beyond the thickness.
+    pub bottomed: Vec<Spell>,
+    /// With unilateral contacts, the spells the seat was off the cushion (absent with linear).
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub released: Option<Vec<Spell>>,
+    /// The compression at each sample, m, when the series are asked for.
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub compression_m: Option<&'a [f64]>,
+}
+
+/// One link to the ground as a document writes it ([`TyreContact`]).
+#[derive(Debug, Clone, PartialEq, Serialize)]
+pub struct TyreReport<'a> {
+    /// The link's id.
+    pub link: &'a str,
+    /// Its share of the static weight, N.
+    pub static_force_n: f64,
+    /// The least contact force over the run, N.
+    pub min_force_n: f64,
+    /// When the least force occurs, s.
+    pub min_time_s: f64,
+    /// Whether the wheel leaves the ground (any lift-off).
+    pub leaves_ground: bool,
+    /// The spells of negative force (linear) or of flight (unilateral).
+    pub lift_offs: Vec<Spell>,
+    /// The contact force at each sample, N, when the series are asked for.
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub contact_force_n: Option<&'a [f64]>,
+}
+
+/// A spell of a contact: when it starts and how long it lasts.
+#[derive(Debug, Clone, Copy, PartialEq, Serialize)]
+pub struct Spell {
+    /// Its start, s.
+    pub start_s: f64,
+    /// Its duration, s.
+    pub duration_s: f64,
+}
+
+/// The spells of (start, duration) pairs.
+fn spells_of(s: &[(f64, f64)]) -> Vec<Spell> {
+    s.iter()
+        .map(|&(start_s, duration_s)| Spell {
+            start_s,
+            duration_s,
+        })
+        .collect()
+}
+
+impl Contacts {
+    /// The contacts as a document writes them, with the compression's and the contact forces'
+    /// series when `series`.
+    pub fn report(&self, series: bool) -> ContactsReport<'_> {
+        let cu = &self.cushion;
+        let unilateral = self.model == Contact::Unilateral;
+        ContactsReport {
+            model: self.model.name(),
+            cushion: CompressionReport {
+                static_sag_m: cu.static_sag_m,
+                peak_compression_m: cu.peak_m,
+                peak_time_s: cu.peak_time_s,
+                thickness_m: cu.thickness_m,
+                margin_m: cu.thickness_m.map(|t| t - cu.peak_m),
+                bottoms_out: !cu.bottomed.is_empty(),
+                bottomed: spells_of(&cu.bottomed),
+                released: unilateral.then(|| spells_of(&cu.released)),
+                compression_m: series.then_some(cu.series_m.as_slice()),
+            },
+            tyres: self
+                .tyres
+                .iter()
+                .map(|t| TyreReport {
+                    link: &t.link,
+                    static_force_n: t.static_force_n,
+                    min_force_n: t.min_force_n,
+                    min_time_s: t.min_time_s,
+                    leaves_ground: !t.lift_offs.is_empty(),
+                    lift_offs: spells_of(&t.lift_offs),
+                    contact_force_n: series.then_some(t.force_n.as_slice()),
+                })
+                .collect(),
+        }
+    }
 }
 
 /// The spells where `v[k] − level` has the sign of `above` (≥ 0 when true, < 0 when false):
@@ -911,6 +1025,44 @@ impl LaidCourse {
 #[cfg(test)]
 mod tests {
     use super::*;
+
+    #[test]
+    fn the_contacts_report_says_what_the_spells_mean() {
+        let contacts = Contacts {
+            model: Contact::Unilateral,
+            cushion: Compression {
+                static_sag_m: 0.01,
+                peak_m: 0.05,
+                peak_time_s: 0.4,
+                series_m: vec![0.01, 0.05],
+                thickness_m: Some(0.04),
+                bottomed: vec![(0.35, 0.1)],
+                released: Vec::new(),
+            },
+            tyres: vec![TyreContact {
+                link: "rear".into(),
+                static_force_n: 400.0,
+                min_force_n: 0.0,
+                min_time_s: 0.2,
+                force_n: vec![400.0, 0.0],
+                lift_offs: Vec::new(),
+            }],
+        };
+        let report = contacts.report(false);
+        assert_eq!(report.model, "unilateral");
+        assert!((report.cushion.margin_m.unwrap() + 0.01).abs() < 1e-15);
+        assert!(report.cushion.bottoms_out);
+        assert_eq!(report.cushion.released, Some(Vec::new()));
+        assert_eq!(report.cushion.compression_m, None);
+        assert!(!report.tyres[0].leaves_ground);
+        let series = contacts.report(true);
+        assert_eq!(series.tyres[0].contact_force_n, Some(&[400.0, 0.0][..]));
+        let linear = Contacts {
+            model: Contact::Linear,
+            ..contacts
+        };
+        assert_eq!(linear.report(false).cushion.released, None);
+    }
 
     #[test]
     fn the_parallel_summary_is_the_plain_fold() {
