@@ -146,6 +146,7 @@ class FrequencyResponse(_Result):
     quantity: str
     method: str
     fallback_reason: Optional[str]
+    notes: List[str]
     amplitude_m: float
     magnitude_unit: str
     outputs: List[str]
@@ -171,7 +172,7 @@ class FrequencyResponse(_Result):
             amp = np.vstack([r["amplitude"] for r in rs])
         return cls(
             d["model"], d["cushion"], d["quantity"], d["method"], d["fallback_reason"],
-            d["amplitude_m"], d["magnitude_unit"],
+            d["notes"], d["amplitude_m"], d["magnitude_unit"],
             [r["output"] for r in rs], [r["relative_to"] for r in rs], d["frequency_hz"],
             np.vstack([r["magnitude"] for r in rs]) if rs else np.empty((0, n)),
             np.vstack([r["phase_deg"] for r in rs]) if rs else np.empty((0, n)),

@@ -812,6 +812,7 @@ fn frf(r: &Request) -> cushionopt::error::Result<Answer> {
         "quantity": quantity.name(),
         "magnitude_unit": study::frf::FrfStudy::magnitude_unit(&request),
         "method": study.method.name(), "fallback_reason": study.fallback_reason,
+        "notes": study.notes,
         "amplitude_m": amplitude_m,
         "frequency_hz": frequency, "responses": series,
     });

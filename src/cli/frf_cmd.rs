@@ -156,12 +156,8 @@ pub fn run(a: &FrfArgs) -> Result<Output, CliError> {
     let scenario = a.model.scenario()?;
     let request = request(a, &scenario.model)?;
     let study = study_frf::frequency_response(&scenario, &request)?;
-    let model = &scenario.model;
-    if request.speed_m_s.is_some() && model.wheels().is_empty() {
-        eprintln!(
-            "note: model {} has no wheels, so every ground link sees the same input at any speed",
-            model.id()
-        );
+    for note in &study.notes {
+        eprintln!("note: {note}");
     }
     if let Some(reason) = &study.fallback_reason {
         eprintln!("note: computed by the direct solve: {reason}");

@@ -65,6 +65,9 @@ pub struct FrfStudy {
     pub method: Method,
     /// Why the modal path was not used, when it was asked for and not used.
     pub fallback_reason: Option<String>,
+    /// What a reader should know of the request as answered, in words (a speed given for a
+    /// model without wheels changes nothing).
+    pub notes: Vec<String>,
 }
 
 impl FrfStudy {
@@ -242,11 +245,19 @@ pub fn frequency_response(scenario: &Scenario, request: &FrfRequest) -> Result<F
             })
         })
         .collect::<Result<Vec<_>>>()?;
+    let mut notes = Vec::new();
+    if request.speed_m_s.is_some() && model.wheels().is_empty() {
+        notes.push(format!(
+            "model {} has no wheels, so every ground link sees the same input at any speed",
+            model.id()
+        ));
+    }
     Ok(FrfStudy {
         frequency_hz: request.frequency_hz.clone(),
         series,
         method: computed.method,
         fallback_reason: computed.fallback_reason,
+        notes,
     })
 }
 

@@ -26,9 +26,6 @@ pub const FRONT_EVALUATIONS_PER_POINT: f64 = 8.0;
 /// work estimate: the searches of the seed model's fronts take 20–60.
 pub const LOCAL_EVALUATIONS: f64 = 60.0;
 
-/// Refuses search bounds outside the range of cushions
-/// ([`crate::model::ranges::PLAUSIBLE_CUSHION_STIFFNESS_N_PER_M`] and `…_DAMPING_…`): an optimum
-/// of 1e-303 kN/m is no cushion.
 /// The designed cushion's thickness (m), needed by the bottoming margin: given, positive and at
 /// most a metre (the catalogue's own range for `thickness_mm`).
 fn check_thickness(thickness_m: Option<f64>) -> Result<f64> {
@@ -50,6 +47,9 @@ fn check_thickness(thickness_m: Option<f64>) -> Result<f64> {
     }
 }
 
+/// Refuses search bounds outside the range of cushions
+/// ([`crate::model::ranges::PLAUSIBLE_CUSHION_STIFFNESS_N_PER_M`] and `…_DAMPING_…`): an optimum
+/// of 1e-303 kN/m is no cushion.
 fn check_bounds(bounds: &Bounds) -> Result<()> {
     use crate::model::ranges::{
         PLAUSIBLE_CUSHION_DAMPING_N_S_PER_M as C, PLAUSIBLE_CUSHION_STIFFNESS_N_PER_M as K,
@@ -386,7 +386,9 @@ fn check_search_work(
             );
             crate::work::Work {
                 what: format!(
-                    "route simulations: {nodes} at the route's interpolation nodes and up to                      {returned} designs returned, beside {designs} spectral evaluations of the                      search"
+                    "route simulations: {nodes} at the route's interpolation nodes and up to \
+                     {returned} designs returned, beside {designs} spectral evaluations of the \
+                     search"
                 ),
                 evaluations: simulations,
                 seconds_each: route_each + spectral_seconds / simulations,
