@@ -7,9 +7,13 @@ use super::{CliError, FormatArgs};
 use clap::{Args, Subcommand};
 use cushionopt::error::{Input, InputError, Location};
 use cushionopt::identify::drop::{self, DropMetrics, DropSummary};
-use cushionopt::identify::{self, load_deflection, CatalogRow, Estimate, Method};
+use cushionopt::identify::transmissibility::{
+    self, Carrier, FitOptions, ShakerRecord, TransmissibilityFit,
+};
+use cushionopt::identify::{self, load_deflection, CatalogRow, Estimate, Identified, Method};
 use cushionopt::units::{parse_quantity_with_unit, QuantityKind};
 use cushionopt::STANDARD_GRAVITY_M_S2 as G;
+use serde::Serialize;
 use serde_json::{json, Map, Value};
 
 #[derive(Args, Debug)]
@@ -221,6 +225,29 @@ fn stem(path: &str) -> String {
         .map_or("identified".into(), |s| s.to_string_lossy().to_string())
 }
 
+/// The identified cushion's catalogue row: `--id`, `--name`, `--category` and `--date` as
+/// given (id and name `default_id` when not), the pair (k, c) and its provenance.
+fn catalog_row(
+    row: &RowArgs,
+    default_id: String,
+    (k, c): (f64, f64),
+    method: Method,
+    source: String,
+    test_mass_kg: f64,
+) -> Result<CatalogRow, CliError> {
+    Ok(CatalogRow {
+        id: row.id.clone().unwrap_or_else(|| default_id.clone()),
+        name: row.name.clone().or(row.id.clone()).unwrap_or(default_id),
+        category: row.category.clone(),
+        stiffness_n_per_m: k,
+        damping_n_s_per_m: c,
+        method,
+        source,
+        test_mass_kg,
+        date: row_date(row)?,
+    })
+}
+
 /// Appends the row to `--append-to` (whole file or nothing), when given.
 fn append(row_args: &RowArgs, row: &CatalogRow) -> Result<(), CliError> {
     let Some(path) = &row_args.append_to else {
@@ -251,42 +278,16 @@ fn append(row_args: &RowArgs, row: &CatalogRow) -> Result<(), CliError> {
     Ok(())
 }
 
-fn estimate_json(e: &Estimate) -> Value {
-    json!({"value": e.value, "low": e.low, "high": e.high})
-}
-
-fn metrics_json(m: &DropMetrics) -> Value {
-    json!({
-        "peak_impact_m_s2": m.peak_impact_m_s2,
-        "peak_impact_g": m.peak_impact_m_s2 / G,
-        "peak_time_s": m.peak_time_s,
-        "rebound_ratio": m.rebound_ratio,
-        "rebounds_above_10_percent": m.rebounds_above_10_percent,
-        "later_impacts_m_s2": m.later_impacts_m_s2,
-        "rebounds_m_s2": m.rebounds_m_s2,
-    })
-}
-
-fn cushion_units() -> Vec<(String, String)> {
-    let mut u = envelope::cushion_units();
-    u.extend(envelope::units(&[
-        ("natural_frequency_hz", "Hz"),
-        ("damping_ratio", "1"),
-        ("test_mass_kg", "kg"),
-        ("drop_height_m", "m"),
-        ("residual_rms_m_s2", "m/s2"),
-        ("noise_rms_m_s2", "m/s2"),
-        ("impact_time_s", "s"),
-        ("peak_impact_m_s2", "m/s2"),
-        ("peak_impact_g", "g"),
-        ("peak_time_s", "s"),
-        ("rebound_ratio", "1"),
-        ("later_impacts_m_s2", "m/s2"),
-        ("rebounds_m_s2", "m/s2"),
-        ("first_impact_s", "s"),
-        ("settling_period_s", "s"),
-    ]));
-    u
+/// `identify`'s document: the inputs as given around the identification
+/// ([`Identified`], typed in the library with the unit of each field).
+fn identify_document<F: Serialize>(
+    inputs: Map<String, Value>,
+    body: &Identified<F>,
+) -> Result<String, CliError> {
+    let units = envelope::units(&body.units());
+    envelope::typed_document("identify", inputs, &units, body)
+        .map(|doc| envelope::to_line(&doc))
+        .map_err(|e| CliError::Failure(e.to_string()))
 }
 
 /// The identified pair as a table: one row, intervals beside the values.
@@ -371,22 +372,14 @@ fn run_drop(a: &DropTestArgs) -> Result<String, CliError> {
             height.echo()
         );
     }
-    let row = CatalogRow {
-        id: a.row.id.clone().unwrap_or_else(|| stem(path)),
-        name: a
-            .row
-            .name
-            .clone()
-            .or(a.row.id.clone())
-            .unwrap_or_else(|| stem(path)),
-        category: a.row.category.clone(),
-        stiffness_n_per_m: k.value,
-        damping_n_s_per_m: c.value,
-        method: Method::DropTest,
-        source: path.clone(),
-        test_mass_kg: mass.si,
-        date: row_date(&a.row)?,
-    };
+    let row = catalog_row(
+        &a.row,
+        stem(path),
+        (k.value, c.value),
+        Method::DropTest,
+        path.clone(),
+        mass.si,
+    )?;
     let out = match a.format.format {
         Format::Json => {
             let mut inputs = Map::new();
@@ -394,41 +387,7 @@ fn run_drop(a: &DropTestArgs) -> Result<String, CliError> {
             inputs.insert("test_mass_kg".into(), json!(mass.si));
             inputs.insert("drop_height_m".into(), json!(height.si));
             inputs.insert("append_to".into(), json!(a.row.append_to));
-            let mut body = Map::new();
-            body.insert("method".into(), json!("drop-test"));
-            body.insert("id".into(), json!(row.id));
-            body.insert("stiffness_n_per_m".into(), estimate_json(&k));
-            body.insert("damping_n_s_per_m".into(), estimate_json(&c));
-            body.insert(
-                "natural_frequency_hz".into(),
-                json!(fit.natural_frequency_hz),
-            );
-            body.insert("damping_ratio".into(), json!(fit.damping_ratio));
-            body.insert("impact_time_s".into(), json!(fit.impact_time_s));
-            body.insert("residual_rms_m_s2".into(), json!(fit.residual_rms_m_s2));
-            body.insert("noise_rms_m_s2".into(), json!(fit.noise_rms_m_s2));
-            body.insert("iterations".into(), json!(fit.iterations));
-            body.insert("metrics".into(), metrics_json(&fit.metrics));
-            body.insert("model_metrics".into(), metrics_json(&fit.model_metrics));
-            let l = &fit.linearity;
-            body.insert(
-                "linearity".into(),
-                json!({
-                    "amplitude_dependent": l.amplitude_dependent(),
-                    "first_impact_s": l.first_impact_s,
-                    "first_impact_model_s": l.first_impact_model_s,
-                    "settling_period_s": l.settling_period_s,
-                    "settling_period_model_s": l.settling_period_model_s,
-                    "residual_over_noise": finite_or_null(l.residual_over_noise),
-                    "findings": l.findings,
-                }),
-            );
-            envelope::to_line(&envelope::document(
-                "identify",
-                inputs,
-                &cushion_units(),
-                body,
-            ))
+            identify_document(inputs, &Identified::new(&row, &fit))?
         }
         Format::Csv => pair_table(
             &k,
@@ -471,14 +430,6 @@ fn run_drop(a: &DropTestArgs) -> Result<String, CliError> {
     };
     append(&a.row, &row)?;
     Ok(out)
-}
-
-fn finite_or_null(x: f64) -> Value {
-    if x.is_finite() {
-        json!(x)
-    } else {
-        Value::Null
-    }
 }
 
 fn drop_extra(m: &DropMetrics, residual: f64) -> Vec<(&'static str, &'static str, f64)> {
@@ -575,28 +526,14 @@ fn run_summary(a: &DropTestArgs) -> Result<String, CliError> {
         .source
         .clone()
         .unwrap_or_else(|| "published summary".into());
-    let row = CatalogRow {
-        id: a.row.id.clone().unwrap_or_else(|| "identified".into()),
-        name: a
-            .row
-            .name
-            .clone()
-            .or(a.row.id.clone())
-            .unwrap_or_else(|| "identified".into()),
-        category: a.row.category.clone(),
-        stiffness_n_per_m: k.value,
-        damping_n_s_per_m: c.value,
-        method: Method::DropTestSummary,
-        source: source.clone(),
-        test_mass_kg: mass.si,
-        date: row_date(&a.row)?,
-    };
-    const ASSUMPTIONS: [&str; 4] = [
-        "the cushion is one linear spring and damper in unilateral contact (it pushes, never pulls)",
-        "the indenter is rigid and falls freely from the drop height: impact speed sqrt(2 g h)",
-        "the rebound ratio is the second impact's peak over the first's, both above 1 g",
-        "the intervals are the published values' rounding (half their last digit) carried through the inversion; the test's own scatter is not in them",
-    ];
+    let row = catalog_row(
+        &a.row,
+        "identified".into(),
+        (k.value, c.value),
+        Method::DropTestSummary,
+        source.clone(),
+        mass.si,
+    )?;
     let out = match a.format.format {
         Format::Json => {
             let mut inputs = Map::new();
@@ -606,25 +543,7 @@ fn run_summary(a: &DropTestArgs) -> Result<String, CliError> {
             inputs.insert("drop_height_m".into(), json!(height.si));
             inputs.insert("source".into(), json!(source));
             inputs.insert("append_to".into(), json!(a.row.append_to));
-            let mut body = Map::new();
-            body.insert("method".into(), json!("drop-test-summary"));
-            body.insert("id".into(), json!(row.id));
-            body.insert("stiffness_n_per_m".into(), estimate_json(&k));
-            body.insert("damping_n_s_per_m".into(), estimate_json(&c));
-            body.insert(
-                "natural_frequency_hz".into(),
-                json!(fit.natural_frequency_hz),
-            );
-            body.insert("damping_ratio".into(), json!(fit.damping_ratio));
-            body.insert("iterations".into(), json!(fit.iterations));
-            body.insert("metrics".into(), metrics_json(&fit.metrics));
-            body.insert("assumptions".into(), json!(ASSUMPTIONS));
-            envelope::to_line(&envelope::document(
-                "identify",
-                inputs,
-                &cushion_units(),
-                body,
-            ))
+            identify_document(inputs, &Identified::new(&row, &fit))?
         }
         Format::Csv => pair_table(&k, &c, fit.natural_frequency_hz, fit.damping_ratio, &[]).csv(),
         Format::Table => {
@@ -644,7 +563,7 @@ fn run_summary(a: &DropTestArgs) -> Result<String, CliError> {
                 &metrics_lines(&fit.metrics, None)
                     .replace("# ISO 16840-2 metrics", "# the identified model reproduces"),
             );
-            for line in ASSUMPTIONS {
+            for line in drop::SUMMARY_ASSUMPTIONS {
                 s.push_str(&format!("# assumed: {line}\n"));
             }
             s
@@ -705,22 +624,14 @@ fn run_load_deflection(a: &LoadDeflectionArgs) -> Result<String, CliError> {
         .hint("check the record's force column and its sign")
         .into());
     }
-    let row = CatalogRow {
-        id: a.row.id.clone().unwrap_or_else(|| stem(&a.file)),
-        name: a
-            .row
-            .name
-            .clone()
-            .or(a.row.id.clone())
-            .unwrap_or_else(|| stem(&a.file)),
-        category: a.row.category.clone(),
-        stiffness_n_per_m: k.value,
-        damping_n_s_per_m: c.value,
-        method: Method::LoadDeflection,
-        source: a.file.clone(),
-        test_mass_kg: fit.load_mass_kg,
-        date: row_date(&a.row)?,
-    };
+    let row = catalog_row(
+        &a.row,
+        stem(&a.file),
+        (k.value, c.value),
+        Method::LoadDeflection,
+        a.file.clone(),
+        fit.load_mass_kg,
+    )?;
     let occupant = model.occupant_mass_kg();
     let out = match a.format.format {
         Format::Json => {
@@ -729,46 +640,7 @@ fn run_load_deflection(a: &LoadDeflectionArgs) -> Result<String, CliError> {
             inputs.insert("model".into(), json!(model.id()));
             inputs.insert("occupant_mass_kg".into(), json!(occupant));
             inputs.insert("append_to".into(), json!(a.row.append_to));
-            let mut body = Map::new();
-            body.insert("method".into(), json!("load-deflection"));
-            body.insert("id".into(), json!(row.id));
-            body.insert("load_n".into(), json!(fit.load_n));
-            body.insert("stiffness_n_per_m".into(), estimate_json(&k));
-            body.insert(
-                "secant_stiffness_n_per_m".into(),
-                json!(fit.secant_stiffness_n_per_m),
-            );
-            body.insert("sag_m".into(), json!(fit.sag_m));
-            body.insert("loading_energy_j".into(), json!(fit.loading_energy_j));
-            body.insert("loss_j".into(), json!(fit.loss_j));
-            body.insert("hysteresis_loss".into(), json!(fit.hysteresis_loss));
-            body.insert("loss_factor".into(), json!(fit.loss_factor));
-            body.insert(
-                "equivalent_damping_n_s_per_m".into(),
-                json!(fit.equivalent_damping_n_s_per_m),
-            );
-            body.insert(
-                "natural_frequency_hz".into(),
-                json!(fit.natural_frequency_hz),
-            );
-            body.insert("damping_ratio".into(), json!(fit.damping_ratio));
-            body.insert("residual_rms_n".into(), json!(fit.residual_rms_n));
-            let mut units = envelope::units(&[
-                ("stiffness_n_per_m", "N/m"),
-                ("secant_stiffness_n_per_m", "N/m"),
-                ("equivalent_damping_n_s_per_m", "N*s/m"),
-                ("load_n", "N"),
-                ("sag_m", "m"),
-                ("loading_energy_j", "J"),
-                ("loss_j", "J"),
-                ("hysteresis_loss", "1"),
-                ("loss_factor", "1"),
-                ("natural_frequency_hz", "Hz"),
-                ("damping_ratio", "1"),
-                ("residual_rms_n", "N"),
-            ]);
-            units.push(("occupant_mass_kg".into(), "kg".into()));
-            envelope::to_line(&envelope::document("identify", inputs, &units, body))
+            identify_document(inputs, &Identified::new(&row, &fit))?
         }
         Format::Csv | Format::Table => {
             let mut t = Table::new(vec![
@@ -823,27 +695,52 @@ fn run_load_deflection(a: &LoadDeflectionArgs) -> Result<String, CliError> {
 }
 
 fn run_transmissibility(a: &TransmissibilityArgs) -> Result<String, CliError> {
-    use cushionopt::identify::transmissibility::{self, Carrier, FitOptions};
-    let (carrier, mass_echo, method) = match (&a.mass, a.in_chair) {
-        (Some(_), true) => {
-            return Err(InputError::new("--mass and --in-chair are two different tests")
-                .at(Location::of(Input::TestMass))
-                .hint("give --mass for a rigid mass on the cushion on a rig, or --in-chair for a seat-pad record with the occupant seated")
-                .into())
-        }
-        (None, false) => {
-            return Err(InputError::new("`identify transmissibility` needs --mass or --in-chair")
-                .at(Location::of(Input::TestMass))
-                .hint("give the rigid mass on the cushion (--mass 50kg), or --in-chair for a chair-frame and seat-pad record")
-                .into())
-        }
+    let (carrier, mass_echo, method) = shaker_carrier(a)?;
+    let text = super::files::read_input(&a.file, "shaker record", "FILE")?;
+    let record = identify::read_shaker_record(&text, &a.file)?;
+    let options = FitOptions {
+        segment_len: segment_samples(&a.segment, &record)?,
+        band_hz: fitted_band(a.fmin, a.fmax)?,
+        min_coherence: a.min_coherence,
+    };
+    let fit = transmissibility::fit(&record, &carrier, &options)?;
+    check_shaker_fit(&fit)?;
+    let row = catalog_row(
+        &a.row,
+        stem(&a.file),
+        (fit.stiffness_n_per_m.value, fit.damping_n_s_per_m.value),
+        method,
+        a.file.clone(),
+        fit.test_mass_kg,
+    )?;
+    let out = match a.format.format {
+        Format::Json => identify_document(shaker_inputs(a, &fit), &Identified::new(&row, &fit))?,
+        Format::Csv => shaker_pair_table(&fit).csv(),
+        Format::Table => shaker_table_text(a, &fit, &mass_echo, record.times_s.len()),
+    };
+    append(&a.row, &row)?;
+    Ok(out)
+}
+
+/// What rests on the cushion in a shaker test (a rigid mass on a rig, or the model's occupant in
+/// the chair), in words, and the method it makes.
+fn shaker_carrier(a: &TransmissibilityArgs) -> Result<(Carrier, String, Method), CliError> {
+    match (&a.mass, a.in_chair) {
+        (Some(_), true) => Err(InputError::new("--mass and --in-chair are two different tests")
+            .at(Location::of(Input::TestMass))
+            .hint("give --mass for a rigid mass on the cushion on a rig, or --in-chair for a seat-pad record with the occupant seated")
+            .into()),
+        (None, false) => Err(InputError::new("`identify transmissibility` needs --mass or --in-chair")
+            .at(Location::of(Input::TestMass))
+            .hint("give the rigid mass on the cushion (--mass 50kg), or --in-chair for a chair-frame and seat-pad record")
+            .into()),
         (Some(m), false) => {
             let mass = quantity(m, QuantityKind::Mass, Input::TestMass)?;
-            (
+            Ok((
                 Carrier::mass(mass.si)?,
                 format!("a rigid {} on the cushion", mass.echo()),
                 Method::Transmissibility,
-            )
+            ))
         }
         (None, true) => {
             let model = described_model(&a.model, &a.body_mass)?;
@@ -853,59 +750,63 @@ fn run_transmissibility(a: &TransmissibilityArgs) -> Result<String, CliError> {
                 model.id(),
                 carrier.test_mass_kg
             );
-            (carrier, echo, Method::SeatPad)
-        }
-    };
-    let text = super::files::read_input(&a.file, "shaker record", "FILE")?;
-    let record = identify::read_shaker_record(&text, &a.file)?;
-    let segment_len = match &a.segment {
-        None => None,
-        Some(t) => {
-            let d = quantity(t, QuantityKind::Duration, Input::Segment)?;
-            let n = record.times_s.len();
-            let fs = if n > 1 {
-                (n - 1) as f64 / (record.times_s[n - 1] - record.times_s[0])
-            } else {
-                0.0
-            };
-            let len = (d.si * fs).round();
-            if !(len.is_finite() && len >= 1.0 && len <= n as f64) {
-                return Err(InputError::new(format!(
-                    "a segment of {} is not within the record ({} samples)",
-                    d.echo(),
-                    n
-                ))
-                .at(Location::of(Input::Segment))
-                .hint("give a segment a few times shorter than the record, for example 8s")
-                .into());
-            }
-            Some(len as usize)
-        }
-    };
-    let band = match (a.fmin, a.fmax) {
-        (None, None) => None,
-        (lo, hi) => Some((lo.unwrap_or(f64::NAN), hi.unwrap_or(f64::NAN))),
-    };
-    if let Some((lo, hi)) = band {
-        if lo.is_nan() || hi.is_nan() {
-            return Err(InputError::new("give both ends of the band")
-                .at(Location::of(if lo.is_nan() {
-                    Input::BandMin
-                } else {
-                    Input::BandMax
-                }))
-                .hint("give --fmin and --fmax together (for example --fmin 1 --fmax 40), or neither for the default")
-                .into());
+            Ok((carrier, echo, Method::SeatPad))
         }
     }
-    let options = FitOptions {
-        segment_len,
-        band_hz: band,
-        min_coherence: a.min_coherence,
+}
+
+/// The Welch segment `--segment` asks for, in samples of the record (None: the default).
+fn segment_samples(
+    segment: &Option<String>,
+    record: &ShakerRecord,
+) -> Result<Option<usize>, CliError> {
+    let Some(t) = segment else {
+        return Ok(None);
     };
-    let fit = transmissibility::fit(&record, &carrier, &options)?;
-    let k = fit.stiffness_n_per_m;
-    let c = fit.damping_n_s_per_m;
+    let d = quantity(t, QuantityKind::Duration, Input::Segment)?;
+    let n = record.times_s.len();
+    let fs = if n > 1 {
+        (n - 1) as f64 / (record.times_s[n - 1] - record.times_s[0])
+    } else {
+        0.0
+    };
+    let len = (d.si * fs).round();
+    if !(len.is_finite() && len >= 1.0 && len <= n as f64) {
+        return Err(InputError::new(format!(
+            "a segment of {} is not within the record ({} samples)",
+            d.echo(),
+            n
+        ))
+        .at(Location::of(Input::Segment))
+        .hint("give a segment a few times shorter than the record, for example 8s")
+        .into());
+    }
+    Ok(Some(len as usize))
+}
+
+/// The band `--fmin` and `--fmax` ask for, Hz: both or neither (None: the default).
+fn fitted_band(fmin: Option<f64>, fmax: Option<f64>) -> Result<Option<(f64, f64)>, CliError> {
+    let (lo, hi) = match (fmin, fmax) {
+        (None, None) => return Ok(None),
+        (lo, hi) => (lo.unwrap_or(f64::NAN), hi.unwrap_or(f64::NAN)),
+    };
+    if lo.is_nan() || hi.is_nan() {
+        return Err(InputError::new("give both ends of the band")
+            .at(Location::of(if lo.is_nan() {
+                Input::BandMin
+            } else {
+                Input::BandMax
+            }))
+            .hint("give --fmin and --fmax together (for example --fmin 1 --fmax 40), or neither for the default")
+            .into());
+    }
+    Ok(Some((lo, hi)))
+}
+
+/// Refuses a shaker fit with a value that is not finite; warns of its findings and when one
+/// linear cushion does not explain the record.
+fn check_shaker_fit(fit: &TransmissibilityFit) -> Result<(), CliError> {
+    let (k, c) = (fit.stiffness_n_per_m, fit.damping_n_s_per_m);
     let sp = &fit.spectra;
     let mut numbers = vec![
         k.value,
@@ -930,23 +831,29 @@ fn run_transmissibility(a: &TransmissibilityArgs) -> Result<String, CliError> {
             "warning: one linear cushion does not explain this record: (k, c) is an equivalent linear cushion at this load and this vibration level, not a property of the cushion"
         );
     }
-    let row = CatalogRow {
-        id: a.row.id.clone().unwrap_or_else(|| stem(&a.file)),
-        name: a
-            .row
-            .name
-            .clone()
-            .or(a.row.id.clone())
-            .unwrap_or_else(|| stem(&a.file)),
-        category: a.row.category.clone(),
-        stiffness_n_per_m: k.value,
-        damping_n_s_per_m: c.value,
-        method,
-        source: a.file.clone(),
-        test_mass_kg: fit.test_mass_kg,
-        date: row_date(&a.row)?,
-    };
-    let df = sp.sample_rate_hz / sp.segment_len as f64;
+    Ok(())
+}
+
+/// The shaker document's inputs: the record, the test's flags as given and the test mass.
+fn shaker_inputs(a: &TransmissibilityArgs, fit: &TransmissibilityFit) -> Map<String, Value> {
+    let mut inputs = Map::new();
+    inputs.insert("file".into(), json!(a.file));
+    inputs.insert("in_chair".into(), json!(a.in_chair));
+    if a.in_chair {
+        inputs.insert("model".into(), json!(a.model));
+        inputs.insert("body_mass".into(), json!(a.body_mass));
+    }
+    inputs.insert("test_mass_kg".into(), json!(fit.test_mass_kg));
+    inputs.insert("fmin_hz".into(), json!(a.fmin));
+    inputs.insert("fmax_hz".into(), json!(a.fmax));
+    inputs.insert("segment".into(), json!(a.segment));
+    inputs.insert("min_coherence".into(), json!(a.min_coherence));
+    inputs.insert("append_to".into(), json!(a.row.append_to));
+    inputs
+}
+
+/// The shaker fit's pair as a table, with the misfit over the noise and the bins fitted.
+fn shaker_pair_table(fit: &TransmissibilityFit) -> Table {
     let extra = [
         (
             "residual_over_noise",
@@ -955,118 +862,52 @@ fn run_transmissibility(a: &TransmissibilityArgs) -> Result<String, CliError> {
         ),
         ("bins_used", "bins|", fit.bins_used as f64),
     ];
-    let out = match a.format.format {
-        Format::Json => {
-            let mut inputs = Map::new();
-            inputs.insert("file".into(), json!(a.file));
-            inputs.insert("in_chair".into(), json!(a.in_chair));
-            if a.in_chair {
-                inputs.insert("model".into(), json!(a.model));
-                inputs.insert("body_mass".into(), json!(a.body_mass));
-            }
-            inputs.insert("test_mass_kg".into(), json!(fit.test_mass_kg));
-            inputs.insert("fmin_hz".into(), json!(a.fmin));
-            inputs.insert("fmax_hz".into(), json!(a.fmax));
-            inputs.insert("segment".into(), json!(a.segment));
-            inputs.insert("min_coherence".into(), json!(a.min_coherence));
-            inputs.insert("append_to".into(), json!(a.row.append_to));
-            let mut body = Map::new();
-            body.insert("method".into(), json!(method.name()));
-            body.insert("id".into(), json!(row.id));
-            body.insert("stiffness_n_per_m".into(), estimate_json(&k));
-            body.insert("damping_n_s_per_m".into(), estimate_json(&c));
-            body.insert(
-                "natural_frequency_hz".into(),
-                json!(fit.natural_frequency_hz),
-            );
-            body.insert("damping_ratio".into(), json!(fit.damping_ratio));
-            body.insert("band_hz".into(), json!([fit.band_hz.0, fit.band_hz.1]));
-            body.insert("sample_rate_hz".into(), json!(sp.sample_rate_hz));
-            body.insert("segment_len".into(), json!(sp.segment_len));
-            body.insert("segments".into(), json!(sp.segments));
-            body.insert("resolution_hz".into(), json!(df));
-            body.insert("bins_in_band".into(), json!(fit.bins_in_band));
-            body.insert("bins_used".into(), json!(fit.bins_used));
-            body.insert("residual_rms".into(), json!(fit.residual_rms));
-            body.insert("residual_over_noise".into(), json!(fit.residual_over_noise));
-            body.insert("iterations".into(), json!(fit.iterations));
-            body.insert(
-                "linearity".into(),
-                json!({
-                    "amplitude_dependent": fit.amplitude_dependent(),
-                    "findings": fit.findings,
-                }),
-            );
-            let bins: Vec<usize> = (0..sp.frequency_hz.len())
-                .filter(|&b| {
-                    sp.frequency_hz[b] >= fit.band_hz.0 && sp.frequency_hz[b] <= fit.band_hz.1
-                })
-                .collect();
-            body.insert(
-                "spectrum".into(),
-                json!({
-                    "frequency_hz": bins.iter().map(|&b| sp.frequency_hz[b]).collect::<Vec<_>>(),
-                    "h1_re": bins.iter().map(|&b| sp.h1[b].re).collect::<Vec<_>>(),
-                    "h1_im": bins.iter().map(|&b| sp.h1[b].im).collect::<Vec<_>>(),
-                    "coherence": bins.iter().map(|&b| sp.coherence[b]).collect::<Vec<_>>(),
-                    "model_re": bins.iter().map(|&b| fit.model_h[b].re).collect::<Vec<_>>(),
-                    "model_im": bins.iter().map(|&b| fit.model_h[b].im).collect::<Vec<_>>(),
-                    "used": bins.iter().map(|&b| fit.used[b]).collect::<Vec<_>>(),
-                }),
-            );
-            let mut units = cushion_units();
-            units.extend(envelope::units(&[
-                ("band_hz", "Hz"),
-                ("sample_rate_hz", "Hz"),
-                ("resolution_hz", "Hz"),
-                ("residual_rms", "1"),
-                ("residual_over_noise", "1"),
-                ("spectrum.frequency_hz", "Hz"),
-                ("spectrum.h1_re", "1"),
-                ("spectrum.h1_im", "1"),
-                ("spectrum.coherence", "1"),
-            ]));
-            envelope::to_line(&envelope::document("identify", inputs, &units, body))
-        }
-        Format::Csv => {
-            pair_table(&k, &c, fit.natural_frequency_hz, fit.damping_ratio, &extra).csv()
-        }
-        Format::Table => {
-            let s = cushionopt::units::significant;
-            let mut out = format!(
-                "# transmissibility {}: {}; {} samples at {} Hz\n",
-                super::output::escape_controls(&a.file),
-                mass_echo,
-                record.times_s.len(),
-                s(sp.sample_rate_hz, 6)
-            );
-            out.push_str(
-                &pair_table(&k, &c, fit.natural_frequency_hz, fit.damping_ratio, &extra)
-                    .render(a.format.wide),
-            );
-            out.push_str(&format!(
-                "# Welch H1: {} Hann segments of {} s overlapping by half, {} Hz a bin; fitted {} of the {} bins in {}–{} Hz with coherence ≥ {}\n",
-                sp.segments,
-                s(sp.segment_len as f64 / sp.sample_rate_hz, 4),
-                s(df, 3),
-                fit.bins_used,
-                fit.bins_in_band,
-                s(fit.band_hz.0, 3),
-                s(fit.band_hz.1, 3),
-                a.min_coherence
-            ));
-            out.push_str(&format!(
-                "# residual |H1 − T| {} r.m.s.; {} times the scatter the coherence predicts; f_n and ζ at {} kg; intervals are 95 % (weighted least squares, neighbouring bins' correlation included)\n",
-                s(fit.residual_rms, 3),
-                s(fit.residual_over_noise, 3),
-                s(fit.test_mass_kg, 4)
-            ));
-            if fit.amplitude_dependent() {
-                out.push_str("# amplitude-dependent: an equivalent linear cushion at this load and vibration level, not a property of the cushion\n");
-            }
-            out
-        }
-    };
-    append(&a.row, &row)?;
-    Ok(out)
+    pair_table(
+        &fit.stiffness_n_per_m,
+        &fit.damping_n_s_per_m,
+        fit.natural_frequency_hz,
+        fit.damping_ratio,
+        &extra,
+    )
+}
+
+/// `identify transmissibility`'s table: the test, the pair, the estimate (segments, resolution,
+/// bins fitted) and the misfit.
+fn shaker_table_text(
+    a: &TransmissibilityArgs,
+    fit: &TransmissibilityFit,
+    mass_echo: &str,
+    samples: usize,
+) -> String {
+    let s = cushionopt::units::significant;
+    let sp = &fit.spectra;
+    let mut out = format!(
+        "# transmissibility {}: {}; {} samples at {} Hz\n",
+        super::output::escape_controls(&a.file),
+        mass_echo,
+        samples,
+        s(sp.sample_rate_hz, 6)
+    );
+    out.push_str(&shaker_pair_table(fit).render(a.format.wide));
+    out.push_str(&format!(
+        "# Welch H1: {} Hann segments of {} s overlapping by half, {} Hz a bin; fitted {} of the {} bins in {}–{} Hz with coherence ≥ {}\n",
+        sp.segments,
+        s(sp.segment_len as f64 / sp.sample_rate_hz, 4),
+        s(fit.resolution_hz(), 3),
+        fit.bins_used,
+        fit.bins_in_band,
+        s(fit.band_hz.0, 3),
+        s(fit.band_hz.1, 3),
+        a.min_coherence
+    ));
+    out.push_str(&format!(
+        "# residual |H1 − T| {} r.m.s.; {} times the scatter the coherence predicts; f_n and ζ at {} kg; intervals are 95 % (weighted least squares, neighbouring bins' correlation included)\n",
+        s(fit.residual_rms, 3),
+        s(fit.residual_over_noise, 3),
+        s(fit.test_mass_kg, 4)
+    ));
+    if fit.amplitude_dependent() {
+        out.push_str("# amplitude-dependent: an equivalent linear cushion at this load and vibration level, not a property of the cushion\n");
+    }
+    out
 }
