@@ -4,13 +4,13 @@
 use super::envelope;
 use super::objective_args::{column_name, ObjectiveArgs};
 use super::output::{human, Cell, Column, Format, Table};
-use super::rank_cmd::setting_json;
 use super::{CliError, FormatArgs, ModelArgs};
 use clap::Args;
 use cushionopt::design::catalog::Catalog;
 use cushionopt::design::optimize::{Bound, Bounds, Design, FrontOptions, Termination};
 use cushionopt::error::{InputError, Location};
 use cushionopt::model::Model;
+use cushionopt::present::rows::{design_json, front_json, setting_json};
 use cushionopt::study::optimize::{
     nearest_feasible, optimize_observed, place_catalog, ConstraintSpec, FrontSpec, OptimizeStudy,
     Placement, SearchSpec,
@@ -252,17 +252,6 @@ pub fn run(a: &OptimizeArgs) -> Result<String, CliError> {
     Ok(super::with_warnings(a.format.format, text, &warnings))
 }
 
-/// The name of a termination in JSON.
-fn termination_name(t: Termination) -> &'static str {
-    match t {
-        Termination::Converged => "converged",
-        Termination::IterationLimit => "iteration_limit",
-        Termination::SubproblemFailed => "subproblem_failed",
-        Termination::FrontTolerance => "front_tolerance_met",
-        Termination::FrontBudget => "front_budget_spent",
-    }
-}
-
 /// The mark of front point `i`: compromise, knee, both or none.
 fn mark(result: &OptimizeStudy, i: usize) -> &'static str {
     let c = result.compromise.as_ref().is_some_and(|c| c.index == i);
@@ -273,17 +262,6 @@ fn mark(result: &OptimizeStudy, i: usize) -> &'static str {
         (false, true) => "knee",
         (false, false) => "",
     }
-}
-
-fn design_json(result: &OptimizeStudy, names: &[&str], d: &Design) -> Value {
-    let objectives: Map<String, Value> = names
-        .iter()
-        .zip(&d.values)
-        .map(|(n, v)| (n.to_string(), Value::from(*v)))
-        .collect();
-    let on: Vec<&str> = result.on_bounds(d).iter().map(|b| b.name()).collect();
-    json!({"stiffness_n_per_m": d.stiffness_n_per_m, "damping_n_s_per_m": d.damping_n_s_per_m,
-           "objectives": objectives, "on_bounds": on})
 }
 
 /// A bound in people's units: `20 kN/m`, `3000 N*s/m`.
@@ -576,41 +554,6 @@ fn json_document(
     envelope::to_line(&envelope::document("optimize", inputs, &units, doc))
 }
 
-/// A front's compromise design and knee, each with its point on the front, and how the front
-/// was refined, added to the JSON document `doc`.
-fn front_json(doc: &mut Map<String, Value>, result: &OptimizeStudy, all_names: &[&str]) {
-    let minimised = &all_names[..result.minimised];
-    let front = &result.outcome.front;
-    let weights: Map<String, Value> = minimised
-        .iter()
-        .zip(&result.weights)
-        .map(|(n, w)| (n.to_string(), Value::from(*w)))
-        .collect();
-    let compromise = result.compromise.as_ref().map(|c| {
-        let mut v = design_json(result, all_names, &front[c.index]);
-        v["point"] = json!(c.index + 1);
-        v["score"] = json!(c.score);
-        v["shortfall_sum"] = json!(c.sum);
-        v["weights"] = Value::Object(weights.clone());
-        v
-    });
-    let knee = result.knee.as_ref().map(|k| {
-        let mut v = design_json(result, all_names, &front[k.index]);
-        v["point"] = json!(k.index + 1);
-        v["distance"] = json!(k.distance);
-        v
-    });
-    doc.insert("compromise".into(), json!(compromise));
-    doc.insert("knee".into(), json!(knee));
-    doc.insert(
-        "front_refinement".into(),
-        json!({"tolerance": result.front_tolerance, "largest_gap": result.outcome.largest_gap,
-               "termination": termination_name(result.outcome.termination),
-               "points": front.len(),
-               "points_on_bounds": result.front_points_on_bounds()}),
-    );
-}
-
 /// The catalogue's cushions against the optimum or front as JSON, in the catalogue's order, the
 /// gap under `gap_key`.
 fn catalog_json(placed: &CatalogPlaced, all_names: &[&str], gap_key: &str) -> Value {
@@ -630,7 +573,7 @@ fn catalog_json(placed: &CatalogPlaced, all_names: &[&str], gap_key: &str) -> Va
                        gap_key: p.feasible_gap(), "design_distance": p.design_distance,
                        "dominated": p.dominated_by_front,
                        "feasible": p.feasibility.feasible(),
-                       "violations": super::rank_cmd::violations_json(&p.feasibility)})
+                       "violations": cushionopt::present::rows::violations_json(&p.feasibility)})
             })
             .collect(),
     )

@@ -8,10 +8,10 @@ use super::robust_args::RobustArgs;
 use super::{CliError, FormatArgs, ModelArgs};
 use clap::Args;
 use cushionopt::design::catalog::Catalog;
-use cushionopt::design::constraint::{ConstraintSpec, Feasibility, Limited};
+use cushionopt::design::constraint::{ConstraintSpec, Feasibility};
+use cushionopt::present::rows::{self, constraints_json, robust_summary_json, setting_json};
 use cushionopt::study::rank::{rank_constrained, RankStudy};
 use cushionopt::study::robust::{robust_rank_observed, RobustStudy};
-use cushionopt::study::SettingSummary;
 use serde_json::{json, Map, Value};
 
 /// The compromise and the limits, with one example each (shared by rank and report).
@@ -85,29 +85,6 @@ pub fn violations_text(constraints: &[ConstraintSpec], f: &Feasibility) -> Strin
         .join("; ")
 }
 
-/// The violations as JSON, values in SI (the limit's unit for a column).
-pub fn violations_json(f: &Feasibility) -> Value {
-    Value::Array(
-        f.violations
-            .iter()
-            .map(|v| json!({"name": v.name, "limit": v.limit, "value": v.value, "excess": v.excess()}))
-            .collect(),
-    )
-}
-
-/// The constraints as JSON: name, limit (SI, or the column's unit), the unit and text given.
-pub fn constraints_json(constraints: &[ConstraintSpec]) -> Value {
-    Value::Array(
-        constraints
-            .iter()
-            .map(|c| {
-                json!({"name": c.name, "limit": c.limit, "given": c.describe(), "unit": c.given.unit,
-                       "on": match c.target { Limited::Objective => "objective", Limited::Column => "column" }})
-            })
-            .collect(),
-    )
-}
-
 pub fn run(a: &RankArgs) -> Result<String, CliError> {
     let merged = a.client.merge(
         &a.model,
@@ -158,33 +135,6 @@ pub fn run(a: &RankArgs) -> Result<String, CliError> {
     Ok(super::with_warnings(a.format.format, text, &warnings))
 }
 
-/// A robust ranking's numbers for one cushion as JSON (conventions, "Clients").
-fn robust_json(robust: &RobustStudy, names: &[&str], cushion: usize) -> Value {
-    let r = &robust.cushions[cushion];
-    let objectives: Map<String, Value> = names
-        .iter()
-        .zip(&r.objectives)
-        .map(|(n, s)| {
-            (
-                n.to_string(),
-                json!({"median": s.median, "p10": s.p10, "p90": s.p90}),
-            )
-        })
-        .collect();
-    json!({"p_best": r.p_best, "p_best_standard_error": robust.standard_error(r.p_best),
-           "p_top3": r.p_top3, "p_feasible": r.p_feasible, "objectives": objectives})
-}
-
-/// The robust ranking's inputs and verdict as JSON.
-fn robust_summary_json(robust: &RobustStudy, catalog: &Catalog) -> Value {
-    let ids: Vec<&str> = catalog.cushions.iter().map(|c| c.id.as_str()).collect();
-    let u = &robust.spec.uncertainty;
-    json!({"samples": robust.spec.samples, "seed": robust.spec.seed,
-           "uncertainty": {"occupant": u.occupant, "cushion": u.cushion, "chair": u.chair},
-           "reliable_winner": robust.reliable_winner().map(|i| ids[i]),
-           "verdict": robust.verdict(&ids)})
-}
-
 /// The `--set` changes as a header line for a table (empty when there are none).
 pub fn changes_line(set: &[String]) -> String {
     if set.is_empty() {
@@ -192,23 +142,6 @@ pub fn changes_line(set: &[String]) -> String {
     } else {
         format!("# with --set {}\n", set.join(", "))
     }
-}
-
-/// The setting as a JSON object, so that a result says what it answers.
-pub fn setting_json(s: &SettingSummary) -> Value {
-    let mut v = json!({"fmin_hz": s.fmin_hz, "fmax_hz": s.fmax_hz, "surface": s.surface,
-           "speed_m_s": s.speed_m_s});
-    if let Some(r) = &s.route {
-        let segments: Vec<Value> = r
-            .segments
-            .iter()
-            .map(|(p, v)| json!({"profile": p, "speed_m_s": v}))
-            .collect();
-        v["route"] = json!({"source": r.source, "name": r.name, "trips_per_day": r.trips_per_day,
-            "length_m": r.length_m, "duration_s": r.duration_s, "sample_rate_hz": r.sample_rate_hz,
-            "seed": r.seed, "segments": segments});
-    }
-    v
 }
 
 /// The ranking as a table, from which both the table and the CSV are printed. `marks` puts
@@ -341,28 +274,7 @@ pub fn render(
         Format::Json => {
             let rows: Vec<Value> = ranking
                 .iter()
-                .map(|r| {
-                    let c = &catalog.cushions[r.cushion];
-                    let objectives: Map<String, Value> = names
-                        .iter()
-                        .zip(&r.objectives)
-                        .map(|(n, v)| (n.to_string(), Value::from(*v)))
-                        .collect();
-                    let extra = envelope::extra_json(c, &numeric);
-                    let mut row = json!({"rank": r.rank, "id": c.id, "name": c.name, "category": c.category,
-                           "stiffness_n_per_m": c.stiffness_n_per_m,
-                           "damping_n_s_per_m": c.damping_n_s_per_m,
-                           "pareto_rank": r.pareto_rank, "objectives": objectives, "extra": extra});
-                    if let Some(s) = r.compromise_score {
-                        row["compromise_score"] = Value::from(s);
-                    }
-                    row["feasible"] = Value::from(r.feasibility.feasible());
-                    row["violations"] = violations_json(&r.feasibility);
-                    if let Some(robust) = robust {
-                        row["robust"] = robust_json(robust, &names, r.cushion);
-                    }
-                    row
-                })
+                .map(|r| rows::ranked_json(r, catalog, &names, &numeric, robust))
                 .collect();
             let best_on: Map<String, Value> = names
                 .iter()

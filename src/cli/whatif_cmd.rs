@@ -110,7 +110,7 @@ fn compare(a: &WhatifArgs) -> Result<String, CliError> {
             let body = json!({
                 "changes": a.model.set,
                 "objectives": all_names,
-                "setting": super::rank_cmd::setting_json(&cushionopt::study::SettingSummary::of(&base.optimum.evaluator)),
+                "setting": cushionopt::present::rows::setting_json(&cushionopt::study::SettingSummary::of(&base.optimum.evaluator)),
                 "baseline": {"ranking": ranking_json(&base.ranking.ranking), "optimum": optimum_json(base)},
                 "whatif": {"ranking": ranking_json(&what.ranking.ranking), "optimum": optimum_json(what)},
             });
