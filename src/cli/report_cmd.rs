@@ -1,5 +1,6 @@
 //! `cushionopt report`: one self-contained HTML file for a model, a catalogue, a surface and
-//! objectives. With no arguments: the seed model and the paper's seven cushions.
+//! objectives, or its content as a JSON document (`--out FILE.json`). With no arguments: the
+//! seed model and the paper's seven cushions.
 
 use super::files::{read_input, write_whole};
 use super::frf_cmd::SpacingArg;
@@ -9,14 +10,17 @@ use super::plot_cmd::scale;
 use super::{CliError, ModelArgs};
 use clap::Args;
 use cushionopt::model::Model;
+use cushionopt::study::objective_infos;
 use cushionopt::study::optimize::FrontSpec;
-use cushionopt::study::report::{ReportRequest, REPORT_DEFAULT_OBJECTIVES};
+use cushionopt::study::report::{ReportData, ReportRequest, REPORT_DEFAULT_OBJECTIVES};
+use serde_json::{json, Map, Value};
 
 #[derive(Args, Debug)]
 #[command(after_help = super::rank_cmd::DECISIONS_HELP)]
 pub struct ReportArgs {
     /// The HTML file to write (self-contained; print it from a browser for a PDF: the decision
-    /// fits the first A4 page).
+    /// fits the first A4 page), or a .json file for the report's content as a
+    /// `cushionopt.report/1` document.
     #[arg(long, default_value = "cushionopt-report.html", value_name = "FILE")]
     pub out: String,
     #[command(flatten)]
@@ -45,15 +49,31 @@ pub fn run(a: &ReportArgs) -> Result<String, CliError> {
         .chain(std::env::args().skip(1))
         .collect::<Vec<_>>()
         .join(" ");
-    refuse_non_html(&a.out)?;
-    let html = html(a, &command)?;
-    write_whole(&a.out, &html, "--out")?;
+    let text = match refuse_non_html(&a.out)? {
+        Written::Html => html(a, &command)?,
+        Written::Json => json(a, &command)?,
+    };
+    write_whole(&a.out, &text, "--out")?;
     eprintln!("wrote {}", a.out);
     Ok(String::new())
 }
 
 /// The report's HTML (what `run` writes), for `command`, the way it was asked for.
 pub fn html(a: &ReportArgs, command: &str) -> Result<String, CliError> {
+    let (data, _) = data(a, command)?;
+    Ok(cushionopt::present::report::render(&data)?)
+}
+
+/// The report's content as a `cushionopt.report/1` JSON document (what `run` writes for a
+/// `.json` file), for `command`, the way it was asked for.
+pub fn json(a: &ReportArgs, command: &str) -> Result<String, CliError> {
+    let (data, inputs) = data(a, command)?;
+    let doc = cushionopt::present::report_document::report_document(&data, inputs);
+    Ok(super::envelope::to_line(&doc))
+}
+
+/// The report's data, and the inputs of its JSON document as the flags gave them.
+fn data(a: &ReportArgs, command: &str) -> Result<(ReportData, Map<String, Value>), CliError> {
     // The figures draw every frequency of every cushion; past this the report's HTML grows to
     // hundreds of megabytes and takes minutes, for curves no screen can show more finely.
     if a.points > REPORT_MAX_POINTS {
@@ -157,23 +177,52 @@ pub fn html(a: &ReportArgs, command: &str) -> Result<String, CliError> {
         progress: &progress,
     })?;
     drop(progress);
-    Ok(cushionopt::present::report::render(&data)?)
+    let mut inputs = super::envelope::scenario_inputs(&merged.model, &scenario);
+    super::envelope::question_inputs(
+        &mut inputs,
+        &merged.objectives,
+        &objective_infos(&data.evaluator),
+        question.speed_m_s,
+    );
+    inputs.insert("constraints".into(), json!(merged.constraints));
+    if let Some(c) = &merged.client {
+        inputs.insert("client".into(), json!(c.source));
+    }
+    if let Some(r) = &data.robust {
+        inputs.insert("uncertainty".into(), json!(a.robust.uncertainty));
+        inputs.insert("samples".into(), json!(r.spec.samples));
+        inputs.insert("seed".into(), json!(r.spec.seed));
+    }
+    Ok((data, inputs))
 }
 
-/// Refuses an output name that says another format: the report is HTML, and HTML written into
-/// a `.pdf` is a file no PDF reader opens.
-fn refuse_non_html(out: &str) -> Result<(), CliError> {
+/// What `--out` asks for, by its extension.
+enum Written {
+    /// The HTML page (`.html`, `.htm`, or no extension).
+    Html,
+    /// The JSON document (`.json`).
+    Json,
+}
+
+/// What an output name asks for; refuses one that says another format: the report is HTML or
+/// JSON, and HTML written into a `.pdf` is a file no PDF reader opens.
+fn refuse_non_html(out: &str) -> Result<Written, CliError> {
     let ext = std::path::Path::new(out)
         .extension()
         .map(|e| e.to_string_lossy().to_ascii_lowercase());
-    let Some(ext) = ext else { return Ok(()) };
+    let Some(ext) = ext else {
+        return Ok(Written::Html);
+    };
     if ext == "html" || ext == "htm" {
-        return Ok(());
+        return Ok(Written::Html);
+    }
+    if ext == "json" {
+        return Ok(Written::Json);
     }
     let stem = std::path::Path::new(out).with_extension("html");
     let stem = stem.to_string_lossy();
     let mut e = cushionopt::error::InputError::new(format!(
-        "the report is an HTML page, not a .{ext} file"
+        "the report is an HTML page (or a .json document), not a .{ext} file"
     ))
     .at(cushionopt::error::Location::new("--out"));
     e = if ext == "pdf" {
@@ -183,7 +232,9 @@ fn refuse_non_html(out: &str) -> Result<(), CliError> {
              --print-to-pdf={out} {stem}"
         ))
     } else {
-        e.hint(format!("write --out {stem} (.html or .htm)"))
+        e.hint(format!(
+            "write --out {stem} (.html or .htm), or a .json file for the report's numbers"
+        ))
     };
     Err(e.into())
 }

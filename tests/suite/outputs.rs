@@ -266,6 +266,130 @@ fn every_json_document_validates_and_echoes_set() {
     assert_eq!(body_mass["units"]["body_mass_kg"], "kg");
 }
 
+/// The rows of the first table of an HTML report's section, each a list of cell texts.
+fn section_rows(html: &str, id: &str) -> Vec<Vec<String>> {
+    let start = html
+        .find(&format!("<section id=\"{id}\">"))
+        .expect("the section");
+    let section = &html[start..start + html[start..].find("</section>").unwrap()];
+    let body = &section[section.find("<tbody>").unwrap()..section.find("</tbody>").unwrap()];
+    body.split("<tr")
+        .skip(1)
+        .map(|row| {
+            row.split("<td")
+                .skip(1)
+                .map(|cell| {
+                    let text = &cell[cell.find('>').unwrap() + 1..cell.find("</td>").unwrap()];
+                    text.replace("&#39;", "'").replace("&amp;", "&")
+                })
+                .collect()
+        })
+        .collect()
+}
+
+/// The report written to `FILE.json` validates against its schema and says what the page
+/// written to `FILE.html` from the same flags shows: the pick, the ranking's order and the
+/// optimum.
+#[test]
+fn the_report_document_validates_and_says_what_the_page_shows() {
+    let dir = scratch("report-document");
+    let client = concat!(env!("CARGO_MANIFEST_DIR"), "/examples/client-C-0042.toml");
+    for (case, extra) in [("default", vec![]), ("client", vec!["--client", client])] {
+        let written = |name: &str| {
+            let out = dir.join(format!("{case}.{name}"));
+            let mut args = vec!["report", "--out", out.to_str().unwrap(), "--grid", "9"];
+            args.extend(["--points", "100"]);
+            args.extend(&extra);
+            let (code, stdout, stderr) = run(&args);
+            assert_eq!(code, 0, "{case}: {stderr}");
+            assert!(stdout.is_empty(), "{case}");
+            std::fs::read_to_string(out).unwrap()
+        };
+        let doc: Value = serde_json::from_str(&written("json")).expect("JSON");
+        let html = written("html");
+        assert_valid("report", &doc);
+        // The pick: the decision's key figures name it.
+        let pick = doc["decision"]["pick"]["name"].as_str().expect("a pick");
+        assert!(
+            html.contains(&format!("{pick} (pick)</th>")),
+            "{case}: {pick}"
+        );
+        // The ranking, in the page's order.
+        let rows = section_rows(&html, "ranking");
+        let ranking = doc["ranking"].as_array().unwrap();
+        assert_eq!(ranking.len(), rows.len(), "{case}");
+        for (r, row) in ranking.iter().zip(&rows) {
+            assert_eq!(r["rank"].to_string(), row[0], "{case}");
+            assert_eq!(r["name"], row[1].as_str(), "{case}");
+        }
+        // The optimum: k2, c2 and the first objective as the page rounds them.
+        let optimum = &section_rows(&html, "optimum")[0];
+        let o = &doc["optimum"];
+        let shown = |cell: &str| cell.parse::<f64>().unwrap();
+        let near = |a: f64, b: f64| (a - b).abs() <= 1e-3 * b.abs();
+        assert!(near(
+            o["stiffness_n_per_m"].as_f64().unwrap(),
+            shown(&optimum[0])
+        ));
+        assert!(near(
+            o["damping_n_s_per_m"].as_f64().unwrap(),
+            shown(&optimum[1])
+        ));
+        let first = doc["objectives"][0].as_str().unwrap();
+        assert_eq!(o["minimises"], first);
+        assert!(near(
+            o["objectives"][first].as_f64().unwrap(),
+            shown(&optimum[2])
+        ));
+        assert_eq!(doc["inputs"]["model"], "weerapong2021");
+        assert!(doc["paper_comparison"].is_array(), "{case}");
+        assert!(doc["front"]["points"].is_array(), "{case}");
+        assert_eq!(doc["units"]["static-sag"], "m");
+        if case == "client" {
+            assert_eq!(doc["client"]["current_cushion"]["id"], "jay-j2");
+            assert_eq!(
+                doc["client"]["file"]["text"],
+                std::fs::read_to_string(client).unwrap()
+            );
+            assert!(doc["decision"]["client"].is_string());
+        } else {
+            assert!(doc.get("client").is_none());
+        }
+    }
+    // A route and a ranking under uncertainty: their rows are in the document too.
+    let out = dir.join("route.json");
+    let route = concat!(env!("CARGO_MANIFEST_DIR"), "/examples/routes/clinic.toml");
+    let args = [
+        "report",
+        "--out",
+        out.to_str().unwrap(),
+        "--grid",
+        "9",
+        "--points",
+        "100",
+    ];
+    let route_args = ["--route", route, "--model", "weerapong2021-wheels"];
+    let objectives = ["--objective", "seat-vdv", "--objective", "static-sag"];
+    let robust = [
+        "--uncertainty",
+        "occupant=15%,cushion=10%",
+        "--samples",
+        "20",
+    ];
+    run_ok(&[&args[..], &route_args, &objectives, &robust].concat());
+    let doc: Value = serde_json::from_str(&std::fs::read_to_string(&out).unwrap()).unwrap();
+    assert_valid("report", &doc);
+    assert_eq!(doc["route_compression"].as_array().unwrap().len(), 7);
+    assert_eq!(doc["robust"]["samples"], 20);
+    assert!(doc["ranking"][0]["robust"]["p_best"].is_number());
+    // Another extension is still refused, with the .json form in the hint, and nothing written.
+    let txt = dir.join("report.txt");
+    let e = refused(&["report", "--out", txt.to_str().unwrap()]);
+    assert!(e.contains("report.html") && e.contains(".json"), "{e}");
+    assert!(!txt.exists());
+    let _ = std::fs::remove_dir_all(dir);
+}
+
 /// The cells of every column of a table, found from the rule under its header.
 fn columns(table: &str) -> Vec<Vec<String>> {
     let lines: Vec<&str> = table.lines().filter(|l| !l.starts_with('#')).collect();
