@@ -1,9 +1,8 @@
 //! The one decision of whether a kernel runs its AVX2 build: the CPU must have AVX2, and the
 //! baseline build can be forced, so that tests (and anyone doubting a result) can run both.
 //!
-//! The kernels that dispatch here (the modal kernel of `response::time`, in both its layouts:
-//! a system's modes in the lanes, and the route objectives' cushions in lock-step) are written
-//! once, as a [`Work`], and compiled twice by [`run`], plainly and with
+//! The kernels that dispatch here (the modal recurrences of `response::time`, the lock-step
+//! route kernel of `objective::route`) are written once and compiled twice, plainly and with
 //! `#[target_feature(enable = "avx2")]`. AVX2 without FMA changes the width of the vectors, not
 //! the operations or their order (Rust never fuses a multiply and an add on its own), so both
 //! builds give the same bits; the tests of each kernel hold that.
@@ -42,29 +41,6 @@ fn forced_baseline() -> bool {
     *BY_ENVIRONMENT.get_or_init(|| {
         std::env::var("CUSHIONOPT_SIMD").is_ok_and(|v| v.eq_ignore_ascii_case("baseline"))
     })
-}
-
-/// A kernel's work, run by [`run`] on the build the CPU allows. Its `run` is `#[inline(always)]`
-/// with everything it calls, so that the whole loop is compiled into each build.
-pub(crate) trait Work {
-    type Out;
-    fn run(self) -> Self::Out;
-}
-
-/// Runs `work` on its AVX2 build where [`avx2`] allows it, else on the baseline build.
-pub(crate) fn run<W: Work>(work: W) -> W::Out {
-    #[cfg(target_arch = "x86_64")]
-    if avx2() {
-        // SAFETY: `avx2` is true only where the CPU supports AVX2.
-        return unsafe { run_avx2(work) };
-    }
-    work.run()
-}
-
-#[cfg(target_arch = "x86_64")]
-#[target_feature(enable = "avx2")]
-fn run_avx2<W: Work>(work: W) -> W::Out {
-    work.run()
 }
 
 #[cfg(test)]

@@ -27,15 +27,14 @@
 //!    ([`LaneAccumulator`], the same arithmetic as [`crate::exposure::metrics::metrics`]),
 //!    so nothing of the length of the route is stored per cushion.
 //!
-//! [`LANES`] cushions run in lock-step on the time domain's one modal kernel
-//! (`response::time::kernel`) with the cushions in its lanes: lane group i holds each
-//! cushion's i-th real pole (or pair), so the compiler vectorises the lanes (SSE2 at the
-//! baseline; an AVX2 build of the same code is chosen at run time where the CPU has it, by
-//! `simd::run`: without FMA it changes the vector width only, not the operations or
-//! their order, so both give the same bits). A lane runs its own cushion's operations in the same
-//! order whichever cushions share the batch (a cushion with fewer real modes keeps zero
-//! coefficients in the slots it lacks, which add exact zeros), so a cushion's values are the same
-//! to the bit alone or in any batch, at any thread count.
+//! [`LANES`] cushions run in lock-step: their coefficients and states are laid out across the
+//! lanes (`[f64; LANES]`) so the compiler vectorises the lanes (SSE2 at the baseline; an AVX2
+//! build of the same function is chosen at run time where the CPU has it: without FMA it changes
+//! the vector width only, not the operations or their order, so both give the same bits). A
+//! lane runs its own cushion's operations in the same order whichever cushions share the batch
+//! (a cushion with fewer real modes keeps zero coefficients in the slots it lacks, which add
+//! exact zeros), so a cushion's values are the same to the bit alone or in any batch, at any
+//! thread count.
 //!
 //! The result is what `simulate` followed by the exposure evaluation of its seat and head
 //! accelerations gives, without removing the record's mean (a simulation from rest has no sensor
@@ -59,10 +58,10 @@ use crate::load::course::{Course, WheelLayout};
 use crate::load::route::Route;
 use crate::model::system::System;
 use crate::model::Model;
-use crate::response::time::kernel::{HotLoop, PerLane, Sink};
 use crate::response::time::{GroundMotion, InitialState, ModalRecurrences, TimeIntegrator};
 use crate::response::Quantity;
 use crate::work::MAX_SAMPLES;
+use num_complex::Complex64;
 
 /// Cushions run in lock-step by [`RouteSweep::evaluate_many`] (the lanes of its kernel).
 pub const LANES: usize = 4;
@@ -366,37 +365,170 @@ impl RouteSweep {
             .collect())
     }
 
-    /// Up to `L` cushions in lock-step (module documentation): the time domain's modal kernel
-    /// with the cushions in its lanes ([`HotLoop::of_systems`]), driven by the Wk-weighted
-    /// ground, each sample's outputs accumulated into the metrics as they come.
+    /// The lock-step kernel for up to `L` cushions (module documentation): the modal recurrences
+    /// of each cushion driven by the Wk-weighted ground, in the shifted state f = η − next·v so
+    /// that each mode takes one input term a sample, the outputs as sums over the modes, and the
+    /// metrics. Dispatches to an AVX2 build of the same code where [`crate::simd::avx2`]
+    /// allows it (the same bits as the baseline build: tests/suite/simd.rs).
     fn run_lanes<const L: usize>(&self, recs: &[&ModalRecurrences]) -> Vec<Vec<Metrics>> {
-        let weighted = self
+        #[cfg(target_arch = "x86_64")]
+        if crate::simd::avx2() {
+            // SAFETY: `simd::avx2` is true only where the CPU supports AVX2.
+            return unsafe { self.run_lanes_avx2::<L>(recs) };
+        }
+        self.run_lanes_body::<L>(recs)
+    }
+
+    #[cfg(target_arch = "x86_64")]
+    #[target_feature(enable = "avx2")]
+    fn run_lanes_avx2<const L: usize>(&self, recs: &[&ModalRecurrences]) -> Vec<Vec<Metrics>> {
+        self.run_lanes_body::<L>(recs)
+    }
+
+    #[inline(always)]
+    fn run_lanes_body<const L: usize>(&self, recs: &[&ModalRecurrences]) -> Vec<Vec<Metrics>> {
+        debug_assert!(!recs.is_empty() && recs.len() <= L);
+        let v = self
             .ground
             .weighted
             .as_ref()
             .expect("the lock-step kernel runs on the weighted ground");
-        let signals: Vec<&[f64]> = weighted.iter().map(|v| v.as_slice()).collect();
-        let hot = HotLoop::<L, PerLane>::of_systems(recs, &self.group_of, &signals, self.samples);
-        let mut acc: Vec<LaneAccumulator<L>> = (0..self.dofs.len())
+        let groups = v.len();
+        let outputs = self.dofs.len();
+        let parts: Vec<(Vec<usize>, Vec<usize>)> = recs
+            .iter()
+            .map(|rec| (0..rec.decay.len()).partition(|&r| rec.real[r]))
+            .collect();
+        let nr = parts.iter().map(|p| p.0.len()).max().unwrap_or(0);
+        let nc = parts.iter().map(|p| p.1.len()).max().unwrap_or(0);
+        // Coefficients laid out across the lanes; a lane with fewer modes keeps zeros.
+        let z = [0.0f64; L];
+        let mut d_re = vec![z; nr];
+        let mut c_re = vec![z; nr * groups];
+        let mut o_re = vec![z; outputs * nr];
+        let (mut dc_re, mut dc_im) = (vec![z; nc], vec![z; nc]);
+        let (mut cc_re, mut cc_im) = (vec![z; nc * groups], vec![z; nc * groups]);
+        let (mut oc_re, mut oc_im) = (vec![z; outputs * nc], vec![z; outputs * nc]);
+        let mut direct = vec![z; outputs * groups];
+        for (l, rec) in recs.iter().enumerate() {
+            let merged = |table: &Vec<Vec<Complex64>>, r: usize| -> Vec<Complex64> {
+                let mut out = vec![Complex64::default(); groups];
+                for (g, &grp) in self.group_of.iter().enumerate() {
+                    out[grp] += table[r][g];
+                }
+                out
+            };
+            let (real, pairs) = &parts[l];
+            let mut dsum = vec![0.0f64; outputs * groups];
+            for (i, &r) in real.iter().enumerate() {
+                let d = rec.decay[r].re;
+                let (now, next) = (merged(&rec.now, r), merged(&rec.next, r));
+                d_re[i][l] = d;
+                for g in 0..groups {
+                    c_re[i * groups + g][l] = d * next[g].re + now[g].re;
+                }
+                for o in 0..outputs {
+                    let w = rec.output[o][r].re;
+                    o_re[o * nr + i][l] = w;
+                    for g in 0..groups {
+                        dsum[o * groups + g] += w * next[g].re;
+                    }
+                }
+            }
+            for (i, &r) in pairs.iter().enumerate() {
+                let d = rec.decay[r];
+                let (now, next) = (merged(&rec.now, r), merged(&rec.next, r));
+                dc_re[i][l] = d.re;
+                dc_im[i][l] = d.im;
+                for g in 0..groups {
+                    let c = d * next[g] + now[g];
+                    cc_re[i * groups + g][l] = c.re;
+                    cc_im[i * groups + g][l] = c.im;
+                }
+                for o in 0..outputs {
+                    let w = rec.output[o][r];
+                    oc_re[o * nc + i][l] = w.re;
+                    oc_im[o * nc + i][l] = w.im;
+                    for g in 0..groups {
+                        dsum[o * groups + g] += (w * next[g]).re;
+                    }
+                }
+            }
+            for (slot, s) in direct.iter_mut().zip(&dsum) {
+                slot[l] = *s;
+            }
+        }
+        let mut fr = vec![z; nr];
+        let (mut fc_re, mut fc_im) = (vec![z; nc], vec![z; nc]);
+        let mut acc: Vec<LaneAccumulator<L>> = (0..outputs)
             .map(|_| LaneAccumulator::new(self.sample_rate_hz))
             .collect();
-        hot.run_from_rest(acc.as_mut_slice());
+        let mut vk = vec![0.0f64; groups];
+        for k in 0..self.samples {
+            for (g, s) in v.iter().enumerate() {
+                vk[g] = s[k];
+            }
+            for (o, a) in acc.iter_mut().enumerate() {
+                let mut y = z;
+                for (dg, &u) in direct[o * groups..(o + 1) * groups].iter().zip(&vk) {
+                    for l in 0..L {
+                        y[l] += dg[l] * u;
+                    }
+                }
+                for (c, f) in o_re[o * nr..(o + 1) * nr].iter().zip(&fr) {
+                    for l in 0..L {
+                        y[l] += c[l] * f[l];
+                    }
+                }
+                let oc = oc_re[o * nc..(o + 1) * nc]
+                    .iter()
+                    .zip(&oc_im[o * nc..(o + 1) * nc]);
+                for ((cr, ci), (er, ei)) in oc.zip(fc_re.iter().zip(&fc_im)) {
+                    for l in 0..L {
+                        y[l] += cr[l] * er[l] - ci[l] * ei[l];
+                    }
+                }
+                a.push(&y);
+            }
+            for ((f, d), c) in fr
+                .iter_mut()
+                .zip(&d_re)
+                .zip(c_re.chunks_exact(groups.max(1)))
+            {
+                let mut x = z;
+                for l in 0..L {
+                    x[l] = d[l] * f[l];
+                }
+                for (cg, &u) in c.iter().zip(&vk) {
+                    for l in 0..L {
+                        x[l] += cg[l] * u;
+                    }
+                }
+                *f = x;
+            }
+            for i in 0..nc {
+                let (dr, di) = (&dc_re[i], &dc_im[i]);
+                let (er, ei) = (fc_re[i], fc_im[i]);
+                let (mut xr, mut xi) = (z, z);
+                for l in 0..L {
+                    xr[l] = dr[l] * er[l] - di[l] * ei[l];
+                    xi[l] = dr[l] * ei[l] + di[l] * er[l];
+                }
+                for g in 0..groups {
+                    let u = vk[g];
+                    let (cr, ci) = (&cc_re[i * groups + g], &cc_im[i * groups + g]);
+                    for l in 0..L {
+                        xr[l] += cr[l] * u;
+                        xi[l] += ci[l] * u;
+                    }
+                }
+                fc_re[i] = xr;
+                fc_im[i] = xi;
+            }
+        }
         (0..recs.len())
             .map(|l| acc.iter().map(|a| a.finish(l)).collect())
             .collect()
-    }
-}
-
-/// The metrics of each output's lanes, sample by sample.
-impl<const L: usize> Sink<[f64; L]> for [LaneAccumulator<L>] {
-    type Entry = LaneAccumulator<L>;
-    #[inline(always)]
-    fn entries(&mut self) -> &mut [LaneAccumulator<L>] {
-        self
-    }
-    #[inline(always)]
-    fn put(entry: &mut LaneAccumulator<L>, _i: usize, value: [f64; L]) {
-        entry.push(&value);
     }
 }
 

@@ -1,28 +1,18 @@
-//! The time domain's one modal kernel: the shifted modal recurrences in lane groups, stepped
-//! sample by sample, their outputs read at each sample. Two layouts share it:
-//!
-//! - **lanes = modes** ([`Summed`]): one system, its modes packed [`LANES`] to a lane group, an
-//!   output the sum over all lanes. [`super::TimeIntegrator::run`] uses it: the forced response
-//!   of a stretch, the free response added to it, a long record split in two halves run at once,
-//!   and the loops specialised at compile time for the small models' shapes.
-//! - **lanes = systems** ([`PerLane`]): up to `W` systems (the route objectives' cushions) in
-//!   lock-step, lane `l` of every group holding system `l`'s mode of that slot, an output one
-//!   value per lane.
-//!
-//! Either way one step is the decay of every mode, then each input's term, and an output is the
-//! modal coefficients times the state, lane by lane, plus the ground's direct share: the same
-//! [`Kernel`] code. It runs on the AVX2 build where the CPU has it ([`crate::simd::run`]).
+//! The modal hot loop of the time domain: the shifted modal recurrences of one run in lane groups
+//! of [`LANES`] modes, the forced response of a stretch and the free response added to it, a
+//! long record split in two halves run at once, the loops specialised at compile time for the
+//! small models' shapes, and their dispatch to the AVX2 build where the CPU has it
+//! ([`crate::simd`]). [`super::TimeIntegrator::run`] fills the tables from the modal map.
 
 #![allow(clippy::needless_range_loop)] // index loops over modes and lanes mirror the formulas
 
-use super::ModalRecurrences;
 use num_complex::Complex64;
 
-/// Width of the lane groups of the lanes = modes layout: its tables are padded with inert modes
-/// (decay 0, no input, no output) to a multiple of it, and each step works on whole groups, which
-/// the compiler turns into vector instructions (two SSE2 registers, or one AVX2 register where
-/// the CPU has it).
-pub(crate) const LANES: usize = 4;
+/// Width of the hot loop's lane groups: its tables are padded with inert modes (decay 0, no
+/// input, no output) to a multiple of it, and each step works on whole groups, which the
+/// compiler turns into vector instructions (two SSE2 registers, or one AVX2 register where the
+/// CPU has it, [`run_task`]).
+pub(super) const LANES: usize = 4;
 pub(super) type Lane = [f64; LANES];
 
 /// Modal coordinates smaller than this are set to zero every [`FLUSH_EVERY`] samples. A mode
@@ -34,30 +24,30 @@ pub(super) type Lane = [f64; LANES];
 const FLUSH_BELOW: f64 = 1e-250;
 const FLUSH_EVERY: usize = 256;
 
-/// The modal coordinates in the kernel's layout, lane groups of `W`: real poles, then the
-/// pairs' real and imaginary parts.
+/// The modal coordinates in the hot loop's layout, lane groups of [`LANES`] modes: real poles,
+/// then the pairs' real and imaginary parts.
 #[derive(Debug, Clone)]
-pub(crate) struct ModalState<const W: usize = LANES> {
-    pub(super) re: Vec<[f64; W]>,
-    pub(super) pr: Vec<[f64; W]>,
-    pub(super) pi: Vec<[f64; W]>,
+pub(super) struct ModalState {
+    pub(super) re: Vec<Lane>,
+    pub(super) pr: Vec<Lane>,
+    pub(super) pi: Vec<Lane>,
 }
 
-impl<const W: usize> ModalState<W> {
-    fn zero(real_groups: usize, pair_groups: usize) -> Self {
+impl ModalState {
+    fn zero(real_groups: usize, pair_groups: usize) -> ModalState {
         ModalState {
-            re: vec![[0.0; W]; real_groups],
-            pr: vec![[0.0; W]; pair_groups],
-            pi: vec![[0.0; W]; pair_groups],
+            re: vec![[0.0; LANES]; real_groups],
+            pr: vec![[0.0; LANES]; pair_groups],
+            pi: vec![[0.0; LANES]; pair_groups],
         }
     }
 
     /// Adds `table · u` (a table of the real poles and of the pairs' real and imaginary parts),
     /// lane by lane.
     #[inline(always)]
-    fn add_scaled(&mut self, re: &[[f64; W]], r: &[[f64; W]], i: &[[f64; W]], u: f64) {
+    fn add_scaled(&mut self, (re, r, i): (&[Lane], &[Lane], &[Lane]), u: f64) {
         for (e, a) in self.re.iter_mut().zip(re) {
-            for l in 0..W {
+            for l in 0..LANES {
                 e[l] += a[l] * u;
             }
         }
@@ -67,7 +57,7 @@ impl<const W: usize> ModalState<W> {
             .zip(self.pi.iter_mut())
             .zip(r.iter().zip(i))
         {
-            for l in 0..W {
+            for l in 0..LANES {
                 pr[l] += ar[l] * u;
                 pi[l] += ai[l] * u;
             }
@@ -75,112 +65,17 @@ impl<const W: usize> ModalState<W> {
     }
 }
 
-/// How a kernel's outputs are read from its lanes.
-pub(crate) trait Readout<const W: usize>: Send + Sync {
-    /// An output at one sample.
-    type Value: Copy;
-    /// An output's coefficient of one ground input in its direct share.
-    type Feed: Copy + Send + Sync;
-    /// Whether a pair's two products join an output's running sum as one term, Re(c) Re(f) +
-    /// (−Im c) Im(f), or one after the other. Each addition to the sum waits for the one before,
-    /// so a sum over every mode of a system (lanes = systems) is kept to one addition a mode; over
-    /// lane groups of four modes (lanes = modes) the sums are short and take the products one by
-    /// one (the bits the time domain has always given).
-    const PAIR_AS_ONE_TERM: bool;
-    /// The output's modal part from its lane-by-lane partial sums.
-    fn modal(partials: &[f64; W]) -> Self::Value;
-    /// Σ_g feed_g u_g,k, the ground's direct share.
-    fn direct(feed: &[Self::Feed], signals: &[&[f64]], k: usize) -> Self::Value;
-    fn sum(modal: Self::Value, direct: Self::Value) -> Self::Value;
-    /// The feed of a table of systems, from the feed of each.
-    fn feed(systems: usize, of: impl Fn(usize) -> f64) -> Self::Feed;
-}
-
-/// Lanes = modes of one system: an output is the sum over the lanes, added in a fixed order
-/// (pairwise), plus the direct share.
-#[derive(Debug)]
-pub(crate) struct Summed;
-
-impl Readout<LANES> for Summed {
-    type Value = f64;
-    type Feed = f64;
-    const PAIR_AS_ONE_TERM: bool = false;
-    #[inline(always)]
-    fn modal(acc: &Lane) -> f64 {
-        (acc[0] + acc[1]) + (acc[2] + acc[3])
-    }
-    #[inline(always)]
-    fn direct(feed: &[f64], signals: &[&[f64]], k: usize) -> f64 {
-        let mut direct = 0.0;
-        for (b, signal) in feed.iter().zip(signals) {
-            direct += b * signal[k];
-        }
-        direct
-    }
-    #[inline(always)]
-    fn sum(modal: f64, direct: f64) -> f64 {
-        modal + direct
-    }
-    fn feed(_systems: usize, of: impl Fn(usize) -> f64) -> f64 {
-        of(0)
-    }
-}
-
-/// Lanes = systems: lane `l` of an output is system `l`'s.
-#[derive(Debug)]
-pub(crate) struct PerLane;
-
-impl<const W: usize> Readout<W> for PerLane {
-    type Value = [f64; W];
-    type Feed = [f64; W];
-    const PAIR_AS_ONE_TERM: bool = true;
-    #[inline(always)]
-    fn modal(acc: &[f64; W]) -> [f64; W] {
-        *acc
-    }
-    #[inline(always)]
-    fn direct(feed: &[[f64; W]], signals: &[&[f64]], k: usize) -> [f64; W] {
-        let mut direct = [0.0; W];
-        for (b, signal) in feed.iter().zip(signals) {
-            let u = signal[k];
-            for l in 0..W {
-                direct[l] += b[l] * u;
-            }
-        }
-        direct
-    }
-    #[inline(always)]
-    fn sum(mut modal: [f64; W], direct: [f64; W]) -> [f64; W] {
-        for l in 0..W {
-            modal[l] += direct[l];
-        }
-        modal
-    }
-    fn feed(systems: usize, of: impl Fn(usize) -> f64) -> [f64; W] {
-        std::array::from_fn(|l| if l < systems { of(l) } else { 0.0 })
-    }
-}
-
-/// Where a run's outputs go, sample by sample: one entry per output.
-pub(crate) trait Sink<V> {
-    type Entry;
-    /// The outputs' entries, in the kernel's order of outputs.
-    fn entries(&mut self) -> &mut [Self::Entry];
-    /// The output of `entry` at the stretch's sample `i`.
-    fn put(entry: &mut Self::Entry, i: usize, value: V);
-}
-
-/// Stored outputs, one slice per output.
-impl<'s> Sink<f64> for [&'s mut [f64]] {
-    type Entry = &'s mut [f64];
-    #[inline(always)]
-    fn entries(&mut self) -> &mut [&'s mut [f64]] {
-        self
-    }
-    #[inline(always)]
-    fn put(entry: &mut &'s mut [f64], i: usize, value: f64) {
-        entry[i] = value;
-    }
+/// The modal values of one mode list in lane groups, padded with zeros.
+pub(super) fn lanes(values: impl IntoIterator<Item = f64>) -> Vec<Lane> {
+    let values: Vec<f64> = values.into_iter().collect();
+    values
+        .chunks(LANES)
+        .map(|c| {
+            let mut lane = [0.0; LANES];
+            lane[..c.len()].copy_from_slice(c);
+            lane
+        })
+        .collect()
 }
 
 /// Records at least this long are integrated in two halves at once ([`HotLoop::run`]).
@@ -188,8 +83,7 @@ const SPLIT_MIN_SAMPLES: usize = 1 << 16;
 /// Samples per task of the free response added to the second half.
 const FREE_CHUNK: usize = 1 << 14;
 
-/// The modal recurrences of a run in lane groups of `W` (tables `[input or output][lane group]`),
-/// laid out as `Y` reads them.
+/// The modal recurrences of one run in lane groups (tables `[group or output][lane group]`).
 ///
 /// The step η_{k+1} = e^{λh} η_k + Σ_g (now_g u_g,k + next_g u_g,k+1) runs in the shifted
 /// coordinates f_k = η_k − Σ_g next_g u_g,k, which take one input term a step:
@@ -198,204 +92,40 @@ const FREE_CHUNK: usize = 1 << 14;
 ///     f_{k+1} = e^{λh} f_k + Σ_g (e^{λh} next_g + now_g) u_g,k,
 ///     output_k = Σ_r Re(c_r η_r,k) = Σ_r Re(c_r f_r,k) + Σ_g (Σ_r Re(c_r next_r,g)) u_g,k.
 /// ```
-pub(crate) struct HotLoop<'a, const W: usize = LANES, Y: Readout<W> = Summed> {
-    pub(super) decay_re: Vec<[f64; W]>,
-    pub(super) decay_r: Vec<[f64; W]>,
-    pub(super) decay_i: Vec<[f64; W]>,
-    /// `[input][lane group]`: e^{λh} next + now, the input coefficient of the shifted step.
-    pub(super) input_re: Vec<Vec<[f64; W]>>,
-    pub(super) input_r: Vec<Vec<[f64; W]>>,
-    pub(super) input_i: Vec<Vec<[f64; W]>>,
-    /// `[input][lane group]`: next, between η and f.
-    pub(super) next_re: Vec<Vec<[f64; W]>>,
-    pub(super) next_r: Vec<Vec<[f64; W]>>,
-    pub(super) next_i: Vec<Vec<[f64; W]>>,
+pub(super) struct HotLoop<'a> {
+    pub(super) decay_re: Vec<Lane>,
+    pub(super) decay_r: Vec<Lane>,
+    pub(super) decay_i: Vec<Lane>,
+    /// `[group][lane group]`: e^{λh} next + now, the input coefficient of the shifted step.
+    pub(super) input_re: Vec<Vec<Lane>>,
+    pub(super) input_r: Vec<Vec<Lane>>,
+    pub(super) input_i: Vec<Vec<Lane>>,
+    /// `[group][lane group]`: next, between η and f.
+    pub(super) next_re: Vec<Vec<Lane>>,
+    pub(super) next_r: Vec<Vec<Lane>>,
+    pub(super) next_i: Vec<Vec<Lane>>,
     /// `[output][lane group]`: the output's coefficients (for the pairs, Re and −Im).
-    pub(super) out_re: Vec<Vec<[f64; W]>>,
-    pub(super) out_cr: Vec<Vec<[f64; W]>>,
-    pub(super) out_ci: Vec<Vec<[f64; W]>>,
-    /// `[output][input]`: Σ_r Re(c_r next_r,g), the ground's direct share of output in f.
-    pub(super) feed: Vec<Vec<Y::Feed>>,
+    pub(super) out_re: Vec<Vec<Lane>>,
+    pub(super) out_cr: Vec<Vec<Lane>>,
+    pub(super) out_ci: Vec<Vec<Lane>>,
+    /// `[output][group]`: Σ_r Re(c_r next_r,g), the ground's direct share of output in f.
+    pub(super) feed: Vec<Vec<f64>>,
     /// The distinct ground inputs, each `samples` long.
     pub(super) signals: &'a [&'a [f64]],
     pub(super) samples: usize,
 }
 
-/// Which system's mode fills each lane of each lane group, real poles and pairs apart.
-struct Slots<const W: usize> {
-    real: Vec<[Option<(usize, usize)>; W]>,
-    pairs: Vec<[Option<(usize, usize)>; W]>,
-}
-
-/// The slots of one kind of lane group: `(system, mode)` in each lane, or no mode.
-type SlotGroups<const W: usize> = [[Option<(usize, usize)>; W]];
-
-/// A table of one value per slot, zero where no mode is.
-fn slot_table<const W: usize>(
-    slots: &SlotGroups<W>,
-    value: impl Fn(usize, usize) -> f64,
-) -> Vec<[f64; W]> {
-    slots
-        .iter()
-        .map(|group| std::array::from_fn(|l| group[l].map_or(0.0, |(s, r)| value(s, r))))
-        .collect()
-}
-
-impl<const W: usize> Slots<W> {
-    /// The modal coordinates `eta[system][mode]` in this layout.
-    fn state(&self, eta: &[&[Complex64]]) -> ModalState<W> {
-        ModalState {
-            re: slot_table(&self.real, |s, r| eta[s][r].re),
-            pr: slot_table(&self.pairs, |s, r| eta[s][r].re),
-            pi: slot_table(&self.pairs, |s, r| eta[s][r].im),
-        }
-    }
-}
-
-/// One system's coefficients with the inputs of the same samples merged (`group_of`).
-struct Merged<'r> {
-    rec: &'r ModalRecurrences,
-    /// `[mode][input]`: e^{λh} next + now.
-    input: Vec<Vec<Complex64>>,
-    /// `[mode][input]`: next.
-    next: Vec<Vec<Complex64>>,
-    /// `[output][input]`: Σ_r Re(c_r next_r,g).
-    feed: Vec<Vec<f64>>,
-}
-
-impl<'r> Merged<'r> {
-    fn of(rec: &'r ModalRecurrences, group_of: &[usize], inputs: usize) -> Self {
-        let merged = |table: &Vec<Vec<Complex64>>, r: usize, input: usize| -> Complex64 {
-            (0..group_of.len())
-                .filter(|&g| group_of[g] == input)
-                .map(|g| table[r][g])
-                .sum()
-        };
-        let count = rec.decay.len();
-        let next: Vec<Vec<Complex64>> = (0..count)
-            .map(|r| (0..inputs).map(|g| merged(&rec.next, r, g)).collect())
-            .collect();
-        let input = (0..count)
-            .map(|r| {
-                (0..inputs)
-                    .map(|g| rec.decay[r] * next[r][g] + merged(&rec.now, r, g))
-                    .collect()
-            })
-            .collect();
-        // Re(c η) = c.re η.re − c.im η.im.
-        let feed = rec
-            .output
-            .iter()
-            .map(|c| {
-                (0..inputs)
-                    .map(|g| (0..count).map(|r| (c[r] * next[r][g]).re).sum())
-                    .collect()
-            })
-            .collect();
-        Merged {
-            rec,
-            input,
-            next,
-            feed,
-        }
-    }
-}
-
-impl<'a, const W: usize, Y: Readout<W>> HotLoop<'a, W, Y> {
-    /// The tables of `systems` (all with the same outputs and inputs) laid out by `slots`, the
-    /// inputs with the same samples merged (`group_of`, one group per signal of `signals`). The
-    /// loop is then a few multiply-adds per mode and sample over contiguous arrays, the modes of
-    /// one sample independent of each other.
-    fn laid_out(
-        systems: &[&ModalRecurrences],
-        slots: &Slots<W>,
-        group_of: &[usize],
-        signals: &'a [&'a [f64]],
-        samples: usize,
-    ) -> Self {
-        let inputs = signals.len();
-        let outputs = systems[0].output.len();
-        let m: Vec<Merged<'_>> = systems
-            .iter()
-            .map(|rec| Merged::of(rec, group_of, inputs))
-            .collect();
-        let (real, pairs) = (&slots.real, &slots.pairs);
-        let per_input = |slots: &SlotGroups<W>,
-                         value: &dyn Fn(&Merged<'_>, usize, usize) -> f64| {
-            (0..inputs)
-                .map(|g| slot_table(slots, |s, r| value(&m[s], r, g)))
-                .collect::<Vec<_>>()
-        };
-        let per_output =
-            |slots: &SlotGroups<W>, value: &dyn Fn(&Merged<'_>, usize, usize) -> f64| {
-                (0..outputs)
-                    .map(|j| slot_table(slots, |s, r| value(&m[s], r, j)))
-                    .collect::<Vec<_>>()
-            };
-        HotLoop {
-            decay_re: slot_table(real, |s, r| m[s].rec.decay[r].re),
-            decay_r: slot_table(pairs, |s, r| m[s].rec.decay[r].re),
-            decay_i: slot_table(pairs, |s, r| m[s].rec.decay[r].im),
-            input_re: per_input(real, &|m, r, g| m.input[r][g].re),
-            input_r: per_input(pairs, &|m, r, g| m.input[r][g].re),
-            input_i: per_input(pairs, &|m, r, g| m.input[r][g].im),
-            next_re: per_input(real, &|m, r, g| m.next[r][g].re),
-            next_r: per_input(pairs, &|m, r, g| m.next[r][g].re),
-            next_i: per_input(pairs, &|m, r, g| m.next[r][g].im),
-            out_re: per_output(real, &|m, r, j| m.rec.output[j][r].re),
-            out_cr: per_output(pairs, &|m, r, j| m.rec.output[j][r].re),
-            out_ci: per_output(pairs, &|m, r, j| -m.rec.output[j][r].im),
-            feed: (0..outputs)
-                .map(|j| {
-                    (0..inputs)
-                        .map(|g| Y::feed(systems.len(), |s| m[s].feed[j][g]))
-                        .collect()
-                })
-                .collect(),
-            signals,
-            samples,
-        }
-    }
-
+impl HotLoop<'_> {
     /// η ± Σ_g next_g u_g,k: from the modal coordinates to the shifted ones (sign −1) and back
     /// (sign +1).
-    fn shifted(&self, mut s: ModalState<W>, k: usize, sign: f64) -> ModalState<W> {
+    fn shifted(&self, mut s: ModalState, k: usize, sign: f64) -> ModalState {
         for (g, signal) in self.signals.iter().enumerate() {
             s.add_scaled(
-                &self.next_re[g],
-                &self.next_r[g],
-                &self.next_i[g],
+                (&self.next_re[g], &self.next_r[g], &self.next_i[g]),
                 sign * signal[k],
             );
         }
         s
-    }
-}
-
-impl<'a> HotLoop<'a> {
-    /// One system's tables in the lanes = modes layout, and its modal coordinates `eta` at the
-    /// start in the same layout (the loop's tables: [`HotLoop::laid_out`]).
-    pub(super) fn of_modes(
-        rec: &ModalRecurrences,
-        eta: &[Complex64],
-        group_of: &[usize],
-        signals: &'a [&'a [f64]],
-        samples: usize,
-    ) -> (Self, ModalState) {
-        let (real, pairs): (Vec<usize>, Vec<usize>) =
-            (0..rec.decay.len()).partition(|&r| rec.real[r]);
-        let packed = |modes: &[usize]| -> Vec<[Option<(usize, usize)>; LANES]> {
-            modes
-                .chunks(LANES)
-                .map(|c| std::array::from_fn(|l| c.get(l).map(|&r| (0, r))))
-                .collect()
-        };
-        let slots = Slots {
-            real: packed(&real),
-            pairs: packed(&pairs),
-        };
-        let hot = HotLoop::laid_out(&[rec], &slots, group_of, signals, samples);
-        (hot, slots.state(&[eta]))
     }
 
     /// e^{λhm} η: the free response m steps on.
@@ -425,7 +155,7 @@ impl<'a> HotLoop<'a> {
         macro_rules! shapes {
             ($(($r:literal, $c:literal)),*) => {
                 match (self.decay_re.len(), self.decay_r.len()) {
-                    $(($r, $c) => return job.on(&Kernel::<LANES, [Lane; $r], [Lane; $c]>::new(self)),)*
+                    $(($r, $c) => return job.on(&Kernel::<[Lane; $r], [Lane; $c]>::new(self)),)*
                     _ => {}
                 }
             };
@@ -456,7 +186,7 @@ impl<'a> HotLoop<'a> {
             (4, 3),
             (4, 4)
         );
-        job.on(&Kernel::<LANES, Vec<Lane>, Vec<Lane>>::new(self))
+        job.on(&Kernel::<Vec<Lane>, Vec<Lane>>::new(self))
     }
 
     /// The outputs at samples k0 … k0 + len − 1 into `out[j]`, from the modal state `s` at k0,
@@ -493,65 +223,9 @@ impl<'a> HotLoop<'a> {
     }
 }
 
-impl<'a, const W: usize> HotLoop<'a, W, PerLane> {
-    /// Up to `W` systems in the lanes = systems layout: lane group i holds each system's i-th real
-    /// pole (or pair), a system with fewer keeping zeros there (which add exact zeros).
-    pub(crate) fn of_systems(
-        systems: &[&ModalRecurrences],
-        group_of: &[usize],
-        signals: &'a [&'a [f64]],
-        samples: usize,
-    ) -> Self {
-        assert!(!systems.is_empty() && systems.len() <= W);
-        let parts: Vec<(Vec<usize>, Vec<usize>)> = systems
-            .iter()
-            .map(|rec| (0..rec.decay.len()).partition(|&r| rec.real[r]))
-            .collect();
-        let across = |modes: &[&[usize]]| -> Vec<[Option<(usize, usize)>; W]> {
-            let groups = modes.iter().map(|m| m.len()).max().unwrap_or(0);
-            (0..groups)
-                .map(|i| {
-                    std::array::from_fn(|l| modes.get(l).and_then(|m| m.get(i)).map(|&r| (l, r)))
-                })
-                .collect()
-        };
-        let real: Vec<&[usize]> = parts.iter().map(|p| p.0.as_slice()).collect();
-        let pairs: Vec<&[usize]> = parts.iter().map(|p| p.1.as_slice()).collect();
-        let slots = Slots {
-            real: across(&real),
-            pairs: across(&pairs),
-        };
-        HotLoop::laid_out(systems, &slots, group_of, signals, samples)
-    }
-
-    /// Every sample's outputs from rest into `sink`, on the AVX2 build where allowed.
-    pub(crate) fn run_from_rest<S: Sink<[f64; W]> + ?Sized>(&self, sink: &mut S) {
-        struct FromRest<'k, 'h, 'a, 's, const W: usize, S: ?Sized> {
-            kernel: &'k Kernel<'h, 'a, W, Vec<[f64; W]>, Vec<[f64; W]>, PerLane>,
-            sink: &'s mut S,
-        }
-        impl<const W: usize, S: Sink<[f64; W]> + ?Sized> crate::simd::Work
-            for FromRest<'_, '_, '_, '_, W, S>
-        {
-            type Out = ();
-            #[inline(always)]
-            fn run(self) {
-                let k = self.kernel;
-                let zero = ModalState::zero(k.hot.decay_re.len(), k.hot.decay_r.len());
-                k.forced(0, k.hot.samples, zero, self.sink);
-            }
-        }
-        let kernel = Kernel::new(self);
-        crate::simd::run(FromRest {
-            kernel: &kernel,
-            sink,
-        });
-    }
-}
-
 /// Sets the coordinates below [`FLUSH_BELOW`] to zero.
 #[inline(always)]
-fn flush_lanes<const W: usize>(groups: &mut [[f64; W]]) {
+fn flush_lanes(groups: &mut [Lane]) {
     for lane in groups.iter_mut() {
         for v in lane.iter_mut() {
             if v.abs() < FLUSH_BELOW {
@@ -564,46 +238,46 @@ fn flush_lanes<const W: usize>(groups: &mut [[f64; W]]) {
 /// Where a kernel keeps one kind of lane group (the real poles', or the pairs' real or imaginary
 /// parts), for its coefficients and its state: a vector of the model's size, or an array of a
 /// size fixed when compiled, which the compiler keeps in registers across a step.
-trait Groups<const W: usize>: Clone + Send + Sync {
+trait Groups: Clone + Send + Sync {
     /// The groups of a table (its length is the kernel's by construction).
-    fn of(table: &[[f64; W]]) -> Self;
-    fn get(&self) -> &[[f64; W]];
-    fn get_mut(&mut self) -> &mut [[f64; W]];
-    fn into_vec(self) -> Vec<[f64; W]>;
+    fn of(table: &[Lane]) -> Self;
+    fn get(&self) -> &[Lane];
+    fn get_mut(&mut self) -> &mut [Lane];
+    fn into_vec(self) -> Vec<Lane>;
 }
 
-impl<const W: usize> Groups<W> for Vec<[f64; W]> {
-    fn of(table: &[[f64; W]]) -> Self {
+impl Groups for Vec<Lane> {
+    fn of(table: &[Lane]) -> Self {
         table.to_vec()
     }
     #[inline(always)]
-    fn get(&self) -> &[[f64; W]] {
+    fn get(&self) -> &[Lane] {
         self
     }
     #[inline(always)]
-    fn get_mut(&mut self) -> &mut [[f64; W]] {
+    fn get_mut(&mut self) -> &mut [Lane] {
         self
     }
-    fn into_vec(self) -> Vec<[f64; W]> {
+    fn into_vec(self) -> Vec<Lane> {
         self
     }
 }
 
-impl<const W: usize, const N: usize> Groups<W> for [[f64; W]; N] {
-    fn of(table: &[[f64; W]]) -> Self {
+impl<const N: usize> Groups for [Lane; N] {
+    fn of(table: &[Lane]) -> Self {
         table
             .try_into()
             .expect("a table has one lane group per group of modes")
     }
     #[inline(always)]
-    fn get(&self) -> &[[f64; W]] {
+    fn get(&self) -> &[Lane] {
         self
     }
     #[inline(always)]
-    fn get_mut(&mut self) -> &mut [[f64; W]] {
+    fn get_mut(&mut self) -> &mut [Lane] {
         self
     }
-    fn into_vec(self) -> Vec<[f64; W]> {
+    fn into_vec(self) -> Vec<Lane> {
         self.to_vec()
     }
 }
@@ -616,12 +290,8 @@ struct Coefficients<R, C> {
     i: C,
 }
 
-impl<R, C> Coefficients<R, C> {
-    fn of<const W: usize>(re: &[[f64; W]], r: &[[f64; W]], i: &[[f64; W]]) -> Self
-    where
-        R: Groups<W>,
-        C: Groups<W>,
-    {
+impl<R: Groups, C: Groups> Coefficients<R, C> {
+    fn of(re: &[Lane], r: &[Lane], i: &[Lane]) -> Self {
         Coefficients {
             re: R::of(re),
             r: C::of(r),
@@ -630,12 +300,12 @@ impl<R, C> Coefficients<R, C> {
     }
 }
 
-/// The kernel itself: [`HotLoop`]'s tables with the real poles' groups held in `R` and the
-/// pairs' in `C` ([`Groups`]), read out by `Y`. One step is the decay of every mode, then each
-/// input's term; an output is Σ_r Re(c_r f_r) in `W` partial sums, read by `Y`, plus the
+/// The hot loop itself: [`HotLoop`]'s tables with the real poles' groups held in `R` and the
+/// pairs' in `C` ([`Groups`]). One step is the decay of every mode, then each input's term;
+/// an output is Σ_r Re(c_r f_r) in [`LANES`] partial sums added in a fixed order, plus the
 /// ground's direct share.
-struct Kernel<'h, 'a, const W: usize, R, C, Y: Readout<W> = Summed> {
-    hot: &'h HotLoop<'a, W, Y>,
+struct Kernel<'h, 'a, R, C> {
+    hot: &'h HotLoop<'a>,
     decay_re: R,
     decay_r: C,
     decay_i: C,
@@ -645,8 +315,8 @@ struct Kernel<'h, 'a, const W: usize, R, C, Y: Readout<W> = Summed> {
     outputs: Vec<Coefficients<R, C>>,
 }
 
-impl<'h, 'a, const W: usize, R: Groups<W>, C: Groups<W>, Y: Readout<W>> Kernel<'h, 'a, W, R, C, Y> {
-    fn new(hot: &'h HotLoop<'a, W, Y>) -> Self {
+impl<'h, 'a, R: Groups, C: Groups> Kernel<'h, 'a, R, C> {
+    fn new(hot: &'h HotLoop<'a>) -> Self {
         Kernel {
             hot,
             decay_re: R::of(&hot.decay_re),
@@ -665,34 +335,25 @@ impl<'h, 'a, const W: usize, R: Groups<W>, C: Groups<W>, Y: Readout<W>> Kernel<'
         }
     }
 
-    /// Σ_r Re(c_r f_r) of output j (without the ground's share), summed lane by lane and read by
-    /// `Y`.
+    /// Σ_r Re(c_r f_r) of output j (without the ground's share).
     #[inline(always)]
-    fn modal_output(&self, j: usize, re: &R, pr: &C, pi: &C) -> Y::Value {
+    fn modal_output(&self, j: usize, re: &R, pr: &C, pi: &C) -> f64 {
         let c = &self.outputs[j];
         let (cre, cr, ci) = (c.re.get(), c.r.get(), c.i.get());
         let (re, pr, pi) = (re.get(), pr.get(), pi.get());
-        let mut acc = [0.0; W];
+        let mut acc = [0.0; LANES];
         for g in 0..re.len() {
-            for l in 0..W {
+            for l in 0..LANES {
                 acc[l] += cre[g][l] * re[g][l];
             }
         }
-        if Y::PAIR_AS_ONE_TERM {
-            for g in 0..pr.len() {
-                for l in 0..W {
-                    acc[l] += cr[g][l] * pr[g][l] + ci[g][l] * pi[g][l];
-                }
-            }
-        } else {
-            for g in 0..pr.len() {
-                for l in 0..W {
-                    acc[l] += cr[g][l] * pr[g][l];
-                    acc[l] += ci[g][l] * pi[g][l];
-                }
+        for g in 0..pr.len() {
+            for l in 0..LANES {
+                acc[l] += cr[g][l] * pr[g][l];
+                acc[l] += ci[g][l] * pi[g][l];
             }
         }
-        Y::modal(&acc)
+        (acc[0] + acc[1]) + (acc[2] + acc[3])
     }
 
     /// η ← e^{λh} η, the free part of a step.
@@ -701,13 +362,13 @@ impl<'h, 'a, const W: usize, R: Groups<W>, C: Groups<W>, Y: Readout<W>> Kernel<'
         let (dre, dr, di) = (self.decay_re.get(), self.decay_r.get(), self.decay_i.get());
         let re = re.get_mut();
         for g in 0..re.len() {
-            for l in 0..W {
+            for l in 0..LANES {
                 re[g][l] *= dre[g][l];
             }
         }
         let (pr, pi) = (pr.get_mut(), pi.get_mut());
         for g in 0..pr.len() {
-            for l in 0..W {
+            for l in 0..LANES {
                 let (a, b) = (pr[g][l], pi[g][l]);
                 pr[g][l] = dr[g][l] * a - di[g][l] * b;
                 pi[g][l] = dr[g][l] * b + di[g][l] * a;
@@ -724,12 +385,12 @@ impl<'h, 'a, const W: usize, R: Groups<W>, C: Groups<W>, Y: Readout<W>> Kernel<'
             let u = signal[k];
             let (are, ar, ai) = (a.re.get(), a.r.get(), a.i.get());
             for g in 0..re.len() {
-                for l in 0..W {
+                for l in 0..LANES {
                     re[g][l] += are[g][l] * u;
                 }
             }
             for g in 0..pr.len() {
-                for l in 0..W {
+                for l in 0..LANES {
                     pr[g][l] += ar[g][l] * u;
                     pi[g][l] += ai[g][l] * u;
                 }
@@ -744,11 +405,11 @@ impl<'h, 'a, const W: usize, R: Groups<W>, C: Groups<W>, Y: Readout<W>> Kernel<'
         flush_lanes(pi.get_mut());
     }
 
-    fn state(s: &ModalState<W>) -> (R, C, C) {
+    fn state(s: &ModalState) -> (R, C, C) {
         (R::of(&s.re), C::of(&s.pr), C::of(&s.pi))
     }
 
-    fn modal_state(re: R, pr: C, pi: C) -> ModalState<W> {
+    fn modal_state(re: R, pr: C, pi: C) -> ModalState {
         ModalState {
             re: re.into_vec(),
             pr: pr.into_vec(),
@@ -756,35 +417,10 @@ impl<'h, 'a, const W: usize, R: Groups<W>, C: Groups<W>, Y: Readout<W>> Kernel<'
         }
     }
 
-    /// Every output at sample k (the stretch's i) into `sink`.
+    /// The outputs at samples k0 … k0 + len − 1 into `out[j]`, from the modal state `s` at k0;
+    /// returns the state at k0 + len (or at the last sample).
     #[inline(always)]
-    fn outputs_at<S: Sink<Y::Value> + ?Sized>(
-        &self,
-        k: usize,
-        i: usize,
-        re: &R,
-        pr: &C,
-        pi: &C,
-        sink: &mut S,
-    ) {
-        let hot = self.hot;
-        for (j, entry) in sink.entries().iter_mut().enumerate() {
-            let direct = Y::direct(&hot.feed[j], hot.signals, k);
-            let modal = self.modal_output(j, re, pr, pi);
-            S::put(entry, i, Y::sum(modal, direct));
-        }
-    }
-
-    /// The outputs at samples k0 … k0 + len − 1 into `sink` (sample k0 + i at i), from the modal
-    /// state `s` at k0; returns the state at k0 + len (or at the last sample).
-    #[inline(always)]
-    fn forced<S: Sink<Y::Value> + ?Sized>(
-        &self,
-        k0: usize,
-        len: usize,
-        s: ModalState<W>,
-        sink: &mut S,
-    ) -> ModalState<W> {
+    fn forced(&self, k0: usize, len: usize, s: ModalState, out: &mut [&mut [f64]]) -> ModalState {
         let hot = self.hot;
         let (mut re, mut pr, mut pi) = Self::state(&hot.shifted(s, k0, -1.0));
         for i in 0..len {
@@ -792,7 +428,13 @@ impl<'h, 'a, const W: usize, R: Groups<W>, C: Groups<W>, Y: Readout<W>> Kernel<'
             if i % FLUSH_EVERY == 0 {
                 Self::flush(&mut re, &mut pr, &mut pi);
             }
-            self.outputs_at(k, i, &re, &pr, &pi, sink);
+            for (j, o) in out.iter_mut().enumerate() {
+                let mut direct = 0.0;
+                for (b, signal) in hot.feed[j].iter().zip(hot.signals) {
+                    direct += b * signal[k];
+                }
+                o[i] = self.modal_output(j, &re, &pr, &pi) + direct;
+            }
             if k + 1 == hot.samples {
                 return hot.shifted(Self::modal_state(re, pr, pi), k, 1.0);
             }
@@ -800,9 +442,7 @@ impl<'h, 'a, const W: usize, R: Groups<W>, C: Groups<W>, Y: Readout<W>> Kernel<'
         }
         hot.shifted(Self::modal_state(re, pr, pi), k0 + len, 1.0)
     }
-}
 
-impl<R: Groups<LANES>, C: Groups<LANES>> Kernel<'_, '_, LANES, R, C, Summed> {
     /// Adds to `out[j]` the free response from the modal state `s` over `len` samples.
     #[inline(always)]
     fn free(&self, len: usize, s: ModalState, out: &mut [&mut [f64]]) {
@@ -822,10 +462,7 @@ impl<R: Groups<LANES>, C: Groups<LANES>> Kernel<'_, '_, LANES, R, C, Summed> {
 /// What [`HotLoop::dispatch`] runs on the kernel of the model's shape.
 trait Job {
     type Out;
-    fn on<R: Groups<LANES>, C: Groups<LANES>>(
-        self,
-        kernel: &Kernel<'_, '_, LANES, R, C>,
-    ) -> Self::Out;
+    fn on<R: Groups, C: Groups>(self, kernel: &Kernel<'_, '_, R, C>) -> Self::Out;
 }
 
 /// One stretch of work (the tests run stretches on their own).
@@ -835,10 +472,7 @@ struct OneTask<'o, 's>(Task<'o, 's>);
 #[cfg(test)]
 impl Job for OneTask<'_, '_> {
     type Out = Option<ModalState>;
-    fn on<R: Groups<LANES>, C: Groups<LANES>>(
-        self,
-        kernel: &Kernel<'_, '_, LANES, R, C>,
-    ) -> Self::Out {
+    fn on<R: Groups, C: Groups>(self, kernel: &Kernel<'_, '_, R, C>) -> Self::Out {
         run_task(kernel, self.0)
     }
 }
@@ -851,10 +485,7 @@ struct Whole {
 
 impl Job for Whole {
     type Out = Vec<Vec<f64>>;
-    fn on<R: Groups<LANES>, C: Groups<LANES>>(
-        self,
-        kernel: &Kernel<'_, '_, LANES, R, C>,
-    ) -> Self::Out {
+    fn on<R: Groups, C: Groups>(self, kernel: &Kernel<'_, '_, R, C>) -> Self::Out {
         use rayon::prelude::*;
         let (start, hot) = (self.start, kernel.hot);
         let n = hot.samples;
@@ -925,28 +556,39 @@ impl Job for Whole {
 
 /// Runs a task on a kernel, on the AVX2 build of the kernel where [`crate::simd::avx2`] allows
 /// it (the same bits as the baseline build: tested for every shape).
-fn run_task<R: Groups<LANES>, C: Groups<LANES>>(
-    kernel: &Kernel<'_, '_, LANES, R, C>,
+fn run_task<R: Groups, C: Groups>(
+    kernel: &Kernel<'_, '_, R, C>,
     task: Task<'_, '_>,
 ) -> Option<ModalState> {
-    struct On<'k, 'h, 'a, 'o, 's, R, C> {
-        kernel: &'k Kernel<'h, 'a, LANES, R, C>,
-        task: Task<'o, 's>,
+    #[cfg(target_arch = "x86_64")]
+    if crate::simd::avx2() {
+        // SAFETY: `simd::avx2` is true only where the CPU supports AVX2.
+        return unsafe { run_task_avx2(kernel, task) };
     }
-    impl<R: Groups<LANES>, C: Groups<LANES>> crate::simd::Work for On<'_, '_, '_, '_, '_, R, C> {
-        type Out = Option<ModalState>;
-        #[inline(always)]
-        fn run(self) -> Option<ModalState> {
-            match self.task {
-                Task::Forced { k0, len, s, out } => Some(self.kernel.forced(k0, len, s, out)),
-                Task::Free { len, s, out } => {
-                    self.kernel.free(len, s, out);
-                    None
-                }
-            }
+    run_task_here(kernel, task)
+}
+
+#[cfg(target_arch = "x86_64")]
+#[target_feature(enable = "avx2")]
+fn run_task_avx2<R: Groups, C: Groups>(
+    kernel: &Kernel<'_, '_, R, C>,
+    task: Task<'_, '_>,
+) -> Option<ModalState> {
+    run_task_here(kernel, task)
+}
+
+#[inline(always)]
+fn run_task_here<R: Groups, C: Groups>(
+    kernel: &Kernel<'_, '_, R, C>,
+    task: Task<'_, '_>,
+) -> Option<ModalState> {
+    match task {
+        Task::Forced { k0, len, s, out } => Some(kernel.forced(k0, len, s, out)),
+        Task::Free { len, s, out } => {
+            kernel.free(len, s, out);
+            None
         }
     }
-    crate::simd::run(On { kernel, task })
 }
 
 /// A stretch of the hot loop's work: the forced response from a state, or the free response
@@ -1016,7 +658,7 @@ mod tests {
 
     /// The kernel with its lane groups in vectors, whatever the shape (called here directly, on
     /// the baseline build).
-    fn general<'h, 'a>(hot: &'h HotLoop<'a>) -> Kernel<'h, 'a, LANES, Vec<Lane>, Vec<Lane>> {
+    fn general<'h, 'a>(hot: &'h HotLoop<'a>) -> Kernel<'h, 'a, Vec<Lane>, Vec<Lane>> {
         Kernel::new(hot)
     }
 
@@ -1041,9 +683,7 @@ mod tests {
                 let mut out: Vec<&mut [f64]> = vec![&mut a, &mut b];
                 let end = match (fast, forced) {
                     (true, true) => Some(hot.forced_fast(7, n - 7, start.clone(), &mut out)),
-                    (false, true) => {
-                        Some(general(&hot).forced(7, n - 7, start.clone(), out.as_mut_slice()))
-                    }
+                    (false, true) => Some(general(&hot).forced(7, n - 7, start.clone(), &mut out)),
                     (true, false) => {
                         hot.free_fast(n - 7, start.clone(), &mut out);
                         None

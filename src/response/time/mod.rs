@@ -52,9 +52,9 @@ use crate::response::Quantity;
 use nalgebra::{DMatrix, DVector};
 use num_complex::Complex64;
 
-pub(crate) mod kernel;
+mod kernel;
 
-use kernel::HotLoop;
+use kernel::{lanes, HotLoop, ModalState};
 
 /// How the discretised system is stepped.
 #[derive(Debug, Clone, Copy, PartialEq, Eq)]
@@ -480,10 +480,23 @@ impl TimeIntegrator {
                 *e += m.impulse[r][g] * jump;
             }
         }
-        let rec = recurrences(m, outputs, run.quantity);
+        let power = match run.quantity {
+            Quantity::Displacement => 0,
+            Quantity::Velocity => 1,
+            Quantity::Acceleration => 2,
+        };
+        // Output coefficients: weight · λ^p · φ_r[o].
+        let coeff: Vec<Vec<Complex64>> = outputs
+            .iter()
+            .map(|&o| {
+                (0..eta.len())
+                    .map(|r| m.weight[r] * m.lambda[r].powi(power) * m.shapes[r][o])
+                    .collect()
+            })
+            .collect();
         let (distinct, group_of) = distinct_inputs(ground);
         let signals: Vec<&[f64]> = distinct.iter().map(|&d| ground.samples[d]).collect();
-        let (hot, start) = HotLoop::of_modes(&rec, &eta, &group_of, &signals, run.samples);
+        let (hot, start) = hot_loop(m, &eta, &coeff, &group_of, &signals, run.samples);
         let mut result = hot.run(start, outputs.len());
         // M⁻¹ f(t_k) of the outputs on ground links, added after the modal sum.
         if run.quantity == Quantity::Acceleration {
@@ -584,6 +597,80 @@ fn distinct_inputs(ground: &GroundMotion<'_>) -> (Vec<usize>, Vec<usize>) {
         })
         .collect();
     (distinct, group_of)
+}
+
+/// The hot loop's tables from the modal map `m`: real poles in real arithmetic (their shapes
+/// and coordinates are real), pairs in complex with real and imaginary parts apart, each in
+/// lane groups, the inputs with the same samples merged (`group_of`, one group per signal of
+/// `signals`), and each output's coefficients `coeff[j][r]`; and the start `eta` in the same
+/// layout. The loop is then a few multiply-adds per mode and sample over contiguous arrays, the
+/// modes of one sample independent of each other.
+fn hot_loop<'a>(
+    m: &Modal,
+    eta: &[Complex64],
+    coeff: &[Vec<Complex64>],
+    group_of: &[usize],
+    signals: &'a [&'a [f64]],
+    samples: usize,
+) -> (HotLoop<'a>, ModalState) {
+    let groups = signals.len();
+    let count = m.decay.len();
+    let merged = |table: &Vec<Vec<Complex64>>, r: usize, group: usize| -> Complex64 {
+        (0..group_of.len())
+            .filter(|&g| group_of[g] == group)
+            .map(|g| table[r][g])
+            .sum()
+    };
+    let (real, pairs): (Vec<usize>, Vec<usize>) = (0..count).partition(|&r| m.lambda[r].im == 0.0);
+    // e^{λh} next + now, the input coefficient in the shifted coordinates.
+    let input =
+        |r: usize, group: usize| m.decay[r] * merged(&m.next, r, group) + merged(&m.now, r, group);
+    let per_group = |value: &dyn Fn(usize, usize) -> f64, modes: &[usize]| {
+        (0..groups)
+            .map(|group| lanes(modes.iter().map(|&r| value(r, group))))
+            .collect::<Vec<_>>()
+    };
+    let per_output = |value: &dyn Fn(usize, usize) -> f64, modes: &[usize]| {
+        (0..coeff.len())
+            .map(|j| lanes(modes.iter().map(|&r| value(r, j))))
+            .collect::<Vec<_>>()
+    };
+    // Re(c η) = c.re η.re − c.im η.im.
+    let feed: Vec<Vec<f64>> = coeff
+        .iter()
+        .map(|c| {
+            (0..groups)
+                .map(|group| {
+                    (0..count)
+                        .map(|r| (c[r] * merged(&m.next, r, group)).re)
+                        .sum()
+                })
+                .collect()
+        })
+        .collect();
+    let start = ModalState {
+        re: lanes(real.iter().map(|&r| eta[r].re)),
+        pr: lanes(pairs.iter().map(|&r| eta[r].re)),
+        pi: lanes(pairs.iter().map(|&r| eta[r].im)),
+    };
+    let hot = HotLoop {
+        decay_re: lanes(real.iter().map(|&r| m.decay[r].re)),
+        decay_r: lanes(pairs.iter().map(|&r| m.decay[r].re)),
+        decay_i: lanes(pairs.iter().map(|&r| m.decay[r].im)),
+        input_re: per_group(&|r, g| input(r, g).re, &real),
+        input_r: per_group(&|r, g| input(r, g).re, &pairs),
+        input_i: per_group(&|r, g| input(r, g).im, &pairs),
+        next_re: per_group(&|r, g| merged(&m.next, r, g).re, &real),
+        next_r: per_group(&|r, g| merged(&m.next, r, g).re, &pairs),
+        next_i: per_group(&|r, g| merged(&m.next, r, g).im, &pairs),
+        out_re: per_output(&|r, j| coeff[j][r].re, &real),
+        out_cr: per_output(&|r, j| coeff[j][r].re, &pairs),
+        out_ci: per_output(&|r, j| -coeff[j][r].im, &pairs),
+        feed,
+        signals,
+        samples,
+    };
+    (hot, start)
 }
 
 /// The fast path's recurrences, for callers that fuse their own processing of the outputs (the
@@ -698,32 +785,25 @@ impl TimeIntegrator {
         {
             return None;
         }
-        Some(recurrences(m, outputs, quantity))
-    }
-}
-
-/// The modal recurrences of `quantity` at `outputs` (DOF indices): the modal map's, with the
-/// output coefficients weight · λ^p · φ_r[o], p = 0, 1, 2 for displacement, velocity and
-/// acceleration.
-fn recurrences(m: &Modal, outputs: &[usize], quantity: Quantity) -> ModalRecurrences {
-    let power = match quantity {
-        Quantity::Displacement => 0,
-        Quantity::Velocity => 1,
-        Quantity::Acceleration => 2,
-    };
-    ModalRecurrences {
-        decay: m.decay.clone(),
-        now: m.now.clone(),
-        next: m.next.clone(),
-        output: outputs
-            .iter()
-            .map(|&o| {
-                (0..m.lambda.len())
-                    .map(|r| m.weight[r] * m.lambda[r].powi(power) * m.shapes[r][o])
-                    .collect()
-            })
-            .collect(),
-        real: m.lambda.iter().map(|l| l.im == 0.0).collect(),
+        let power = match quantity {
+            Quantity::Displacement => 0,
+            Quantity::Velocity => 1,
+            Quantity::Acceleration => 2,
+        };
+        Some(ModalRecurrences {
+            decay: m.decay.clone(),
+            now: m.now.clone(),
+            next: m.next.clone(),
+            output: outputs
+                .iter()
+                .map(|&o| {
+                    (0..m.lambda.len())
+                        .map(|r| m.weight[r] * m.lambda[r].powi(power) * m.shapes[r][o])
+                        .collect()
+                })
+                .collect(),
+            real: m.lambda.iter().map(|l| l.im == 0.0).collect(),
+        })
     }
 }
 
