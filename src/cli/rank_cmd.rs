@@ -9,7 +9,9 @@ use super::{CliError, FormatArgs, ModelArgs};
 use clap::Args;
 use cushionopt::design::catalog::Catalog;
 use cushionopt::design::constraint::{ConstraintSpec, Feasibility};
-use cushionopt::present::rows::{self, constraints_json, robust_summary_json, setting_json};
+use cushionopt::present::rows::{
+    self, constraints_json, ranking_units, robust_summary_json, setting_json,
+};
 use cushionopt::study::rank::{rank_constrained, RankStudy};
 use cushionopt::study::robust::{robust_rank_observed, RobustStudy};
 use serde_json::{json, Map, Value};
@@ -281,18 +283,7 @@ pub fn render(
                 .zip(&study.best_on)
                 .map(|(n, &i)| (n.to_string(), Value::from(catalog.cushions[i].id.clone())))
                 .collect();
-            let mut units = envelope::cushion_units();
-            units.extend(envelope::objective_units(&study.objectives));
-            units.extend(envelope::units(&[
-                ("compromise_score", "1"),
-                ("violations.limit", "SI, or the column's unit"),
-                ("violations.value", "SI, or the column's unit"),
-                ("violations.excess", "SI, or the column's unit"),
-                ("constraints.limit", "SI, or the column's unit"),
-                ("setting.fmin_hz", "Hz"),
-                ("setting.fmax_hz", "Hz"),
-                ("setting.speed_m_s", "m/s"),
-            ]));
+            let units = ranking_units(&study.objectives);
             let mut body = Map::new();
             body.insert("objectives".into(), json!(names));
             body.insert("setting".into(), setting_json(&study.setting));

@@ -4,9 +4,10 @@
 //! written as `rank` writes it, a designed one as `optimize` does. The model and the catalogue
 //! are named (the model's id, the catalogue's name and source), not written out.
 
-use super::envelope::{cushion_units, document, numeric_extra_fields, objective_units, units};
+use super::envelope::{document, numeric_extra_fields, units};
 use super::rows::{
-    constraints_json, design_json, front_json, ranked_json, robust_summary_json, setting_json,
+    constraints_json, design_json, front_json, ranked_json, ranking_units, robust_summary_json,
+    setting_json,
 };
 use crate::study::decision::Decision;
 use crate::study::report::ReportData;
@@ -109,17 +110,8 @@ pub fn report_document(data: &ReportData, inputs: Map<String, Value>) -> Value {
             json!({"current_cushion": data.client_current.map(cushion), "file": file}),
         );
     }
-    let mut units_list = cushion_units();
-    units_list.extend(objective_units(&objective_infos(&data.evaluator)));
+    let mut units_list = ranking_units(&objective_infos(&data.evaluator));
     units_list.extend(units(&[
-        ("compromise_score", "1"),
-        ("violations.limit", "SI, or the column's unit"),
-        ("violations.value", "SI, or the column's unit"),
-        ("violations.excess", "SI, or the column's unit"),
-        ("constraints.limit", "SI, or the column's unit"),
-        ("setting.fmin_hz", "Hz"),
-        ("setting.fmax_hz", "Hz"),
-        ("setting.speed_m_s", "m/s"),
         ("static_sag_m", "m"),
         ("peak_compression_m", "m"),
         ("thickness_m", "m"),

@@ -2,15 +2,33 @@
 //! limit and a broken one, the setting, a designed cushion and a front, and a ranking under
 //! uncertainty. The `rank`, `optimize`, `whatif` and `report` documents write them alike.
 
-use super::envelope::extra_json;
+use super::envelope::{cushion_units, extra_json, objective_units, units};
 use crate::design::catalog::Catalog;
 use crate::design::constraint::{ConstraintSpec, Feasibility, Limited};
 use crate::design::optimize::{Design, Termination};
 use crate::design::rank::RankedCushion;
 use crate::study::optimize::OptimizeStudy;
 use crate::study::robust::RobustStudy;
-use crate::study::SettingSummary;
+use crate::study::{ObjectiveInfo, SettingSummary};
 use serde_json::{json, Map, Value};
+
+/// The units of a ranking's rows: the cushions', the objectives', the compromise, the limits and
+/// the setting's (the `rank` and `report` documents).
+pub fn ranking_units(objectives: &[ObjectiveInfo]) -> Vec<(String, String)> {
+    let mut list = cushion_units();
+    list.extend(objective_units(objectives));
+    list.extend(units(&[
+        ("compromise_score", "1"),
+        ("violations.limit", "SI, or the column's unit"),
+        ("violations.value", "SI, or the column's unit"),
+        ("violations.excess", "SI, or the column's unit"),
+        ("constraints.limit", "SI, or the column's unit"),
+        ("setting.fmin_hz", "Hz"),
+        ("setting.fmax_hz", "Hz"),
+        ("setting.speed_m_s", "m/s"),
+    ]));
+    list
+}
 
 /// The violations as JSON, values in SI (the limit's unit for a column).
 pub fn violations_json(f: &Feasibility) -> Value {

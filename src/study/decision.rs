@@ -548,24 +548,9 @@ fn seat_reference(
     let pv = value_of(pick.cushion);
     let words = plain_words("seat-weighted");
     let (against_best, against_best_short) = if best == pick.cushion || pv <= best_value {
-        (
-            format!("the best in stock on {words}"),
-            "the best".to_string(),
-        )
+        the_best_in_stock(&words)
     } else {
-        let pct = 100.0 * (pv - best_value) / best_value.abs().max(1e-300);
-        let pct = if pct < 10.0 {
-            format!("{pct:.1}")
-        } else {
-            format!("{pct:.0}")
-        };
-        (
-            format!(
-                "{pct} % more {words} than the best in stock ({})",
-                r.scenario.catalog.cushions[best].name
-            ),
-            format!("{pct} % more"),
-        )
+        percent_more_than_best(pv, best_value, &words, &cushion_name(r, best))
     };
     let all: Vec<(usize, f64)> = wanted
         .iter()
@@ -793,10 +778,7 @@ fn against_best(
     words: &str,
 ) -> (String, String) {
     if p.cushion == b.cushion || pv <= bv {
-        (
-            format!("the best in stock on {words}"),
-            "the best".to_string(),
-        )
+        the_best_in_stock(words)
     } else if unit == "m" {
         let mm = crate::units::significant((pv - bv) * 1e3, 2);
         (
@@ -807,20 +789,31 @@ fn against_best(
             format!("{mm} mm more"),
         )
     } else {
-        let pct = 100.0 * (pv - bv) / bv.abs().max(1e-300);
-        let pct = if pct < 10.0 {
-            format!("{pct:.1}")
-        } else {
-            format!("{pct:.0}")
-        };
-        (
-            format!(
-                "{pct} % more {words} than the best in stock ({})",
-                cushion_name(r, b.cushion)
-            ),
-            format!("{pct} % more"),
-        )
+        percent_more_than_best(pv, bv, words, &cushion_name(r, b.cushion))
     }
+}
+
+/// The pick is the best in stock on `words`: the sentence and its short form.
+fn the_best_in_stock(words: &str) -> (String, String) {
+    (
+        format!("the best in stock on {words}"),
+        "the best".to_string(),
+    )
+}
+
+/// How much more `value` is than the best in stock's `best`, in per cent (one decimal under
+/// 10 %): the sentence naming the best cushion and its short form.
+fn percent_more_than_best(value: f64, best: f64, words: &str, best_name: &str) -> (String, String) {
+    let pct = 100.0 * (value - best) / best.abs().max(1e-300);
+    let pct = if pct < 10.0 {
+        format!("{pct:.1}")
+    } else {
+        format!("{pct:.0}")
+    };
+    (
+        format!("{pct} % more {words} than the best in stock ({best_name})"),
+        format!("{pct} % more"),
+    )
 }
 
 /// The lead: the pick and why in a few sentences, or why no cushion can be picked.
