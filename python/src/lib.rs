@@ -13,14 +13,15 @@
 //! names, constraints, changes, profiles, surfaces; ranking; errors) is the library's.
 
 use cushionopt::design::catalog::Catalog;
-use cushionopt::design::optimize::{Bounds, Design, FrontOptions};
+use cushionopt::design::optimize::{Bounds, FrontOptions};
 use cushionopt::error::{Error, Input, InputError, Location};
 use cushionopt::load::road::parse_surface;
 use cushionopt::model::{BodyScaling, Model, Parameter};
+use cushionopt::present::rows::{design_json, violations_json};
 use cushionopt::response::frf::{Method, Spacing};
 use cushionopt::response::Quantity;
 use cushionopt::study::client::{ClientFile, Given};
-use cushionopt::study::optimize::{place_catalog, ConstraintSpec, FrontSpec, OptimizeStudy};
+use cushionopt::study::optimize::{place_catalog, ConstraintSpec, FrontSpec};
 use cushionopt::study::robust::{RobustSpec, RobustStudy, Uncertainty};
 use cushionopt::study::{self, ObjectiveQuestion, Scenario, SettingSummary, DEFAULT_OBJECTIVES};
 use pyo3::prelude::*;
@@ -469,15 +470,6 @@ fn cushion_json(c: &cushionopt::design::catalog::Cushion) -> Value {
            "extra": extra})
 }
 
-fn feasibility_json(f: &cushionopt::design::constraint::Feasibility) -> Value {
-    Value::Array(
-        f.violations
-            .iter()
-            .map(|v| json!({"name": v.name, "limit": v.limit, "value": v.value, "excess": v.excess()}))
-            .collect(),
-    )
-}
-
 fn constraints_of(
     texts: &[String],
     model: &Model,
@@ -543,7 +535,7 @@ fn ranking_json(
                        "cushion": cushion_json(&catalog.cushions[x.cushion]),
                        "objectives": o, "compromise_score": x.compromise_score,
                        "feasible": x.feasibility.violations.is_empty(),
-                       "violations": feasibility_json(&x.feasibility)})
+                       "violations": violations_json(&x.feasibility)})
             })
             .collect(),
     )
@@ -596,17 +588,6 @@ fn search_spec(
     })
 }
 
-fn design_json(study: &OptimizeStudy, names: &[String], d: &Design) -> Value {
-    let objectives: Map<String, Value> = names
-        .iter()
-        .zip(&d.values)
-        .map(|(n, v)| (n.clone(), Value::from(*v)))
-        .collect();
-    let on: Vec<&str> = study.on_bounds(d).iter().map(|b| b.name()).collect();
-    json!({"stiffness_n_per_m": d.stiffness_n_per_m, "damping_n_s_per_m": d.damping_n_s_per_m,
-           "objectives": objectives, "on_bounds": on})
-}
-
 fn optimize(r: &Request) -> cushionopt::error::Result<Answer> {
     let scenario = r.scenario()?;
     let q = r.question()?;
@@ -629,12 +610,13 @@ fn optimize(r: &Request) -> cushionopt::error::Result<Answer> {
     let study = study::optimize::optimize_with_front(&scenario, &question, &spec, &front)?;
     let infos = study::objective_infos(&study.evaluator);
     let names: Vec<String> = infos.iter().map(|o| o.name.clone()).collect();
+    let name_refs: Vec<&str> = names.iter().map(String::as_str).collect();
     let placements = place_catalog(&scenario, &study)?;
     let o = &study.outcome;
     let front_json: Vec<Value> = o
         .front
         .iter()
-        .map(|d| design_json(&study, &names, d))
+        .map(|d| design_json(&study, &name_refs, d))
         .collect();
     let placements_json: Vec<Value> = placements
         .iter()
@@ -648,7 +630,7 @@ fn optimize(r: &Request) -> cushionopt::error::Result<Answer> {
                    "gap": p.gap, "design_distance": p.design_distance,
                    "dominated_by_front": p.dominated_by_front,
                    "feasible": p.feasibility.violations.is_empty(),
-                   "violations": feasibility_json(&p.feasibility)})
+                   "violations": violations_json(&p.feasibility)})
         })
         .collect();
     Ok(Answer::json(json!({
@@ -656,7 +638,7 @@ fn optimize(r: &Request) -> cushionopt::error::Result<Answer> {
         "objectives": infos_json(&infos),
         "minimised": names[..study.minimised].to_vec(),
         "setting": setting_json(&SettingSummary::of(&study.evaluator)),
-        "optimum": design_json(&study, &names, &o.optimum),
+        "optimum": design_json(&study, &name_refs, &o.optimum),
         "front": front_json,
         "compromise": study.compromise.as_ref().map(|c| c.index),
         "knee": study.knee.as_ref().map(|k| k.index),
